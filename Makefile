@@ -1,0 +1,25 @@
+# The two commands of the README. Both set themselves up on a fresh machine:
+# the first run creates .venv and installs the pinned dependencies, later runs reuse it.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: demo test bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/dompi demo --rerun demo.rrd
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+bench: $(STAMP)
+	$(VENV)/bin/dompi bench bus --json results/bench_bus.json
+
+clean:
+	rm -rf $(VENV) .pytest_cache .hypothesis demo.rrd

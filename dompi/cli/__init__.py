@@ -1,0 +1,1 @@
+"""The ``dompi`` command-line interface."""

@@ -1,0 +1,148 @@
+"""The ``dompi`` command: one entry point for the router, the bus tools and the benchmarks.
+
+Each subcommand imports its module only when chosen, so ``dompi --help`` stays fast and a bench
+that needs numba does not slow down ``dompi echo``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from ..config import ConfigError
+
+EPILOG = """\
+environment:
+  DOMPI_ROUTER   zenoh endpoint of the router (default tcp/127.0.0.1:7447)
+  DOMPI_ROBOT    robot id, the <robot> in dompi/<robot>/<topic> (default r1)
+  DOMPI_CONFIG   parameter file (default config/params.yaml)
+  DOMPI_LOG      log level (DEBUG, INFO, WARNING)
+
+examples:
+  dompi router                     # start the local zenoh router
+  dompi echo odom                  # print odometry as it arrives
+  dompi hz scan                    # lidar rate, jitter and stamp age
+  dompi goal 10 0                  # drive to x=10 m, y=0 m, any heading
+  dompi bench bus --json out.json  # one-hop latency through the router
+"""
+
+
+def _call(module: str, func: str = "run"):
+    """Defer the import of a subcommand's module until it runs."""
+
+    def runner(args):
+        return getattr(importlib.import_module(module, __package__), func)(args)
+
+    return runner
+
+
+def _bus_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--robot", help="robot id (default: DOMPI_ROBOT, then params.yaml, then r1)")
+    p.add_argument("--router", help="zenoh endpoint (default: DOMPI_ROUTER, then params.yaml)")
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="dompi",
+        description="dompi: a Zenoh-based robot runtime with a DO-MPPI local planner.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("router", help="run the embedded zenoh router",
+                       description="Run a zenoh router (zenoh-python in router mode) configured "
+                                   "from config/zenoh-router.json5. Stop it with Ctrl-C.")
+    p.add_argument("--config", help="router config file (default: zenoh.router_config)")
+    p.add_argument("--listen", action="append", metavar="ENDPOINT",
+                   help="endpoint to listen on instead of the file's, e.g. tcp/127.0.0.1:7448 "
+                        "(repeatable)")
+    p.set_defaults(func=_call("..router", "cli"))
+
+    p = sub.add_parser("echo", help="print the messages on a topic",
+                       description="Decode and print each message on dompi/<robot>/TOPIC. Arrays "
+                                   "are summarised unless --arrays is given. Bad payloads are "
+                                   "reported and skipped.")
+    p.add_argument("topic", metavar="TOPIC", help="e.g. scan, odom, tracks, cmd_vel, base/state")
+    p.add_argument("--count", type=int, default=0, help="exit after this many messages")
+    p.add_argument("--arrays", action="store_true", help="print arrays in full")
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.echo"))
+
+    p = sub.add_parser("hz", help="measure the rate of a topic",
+                       description="Print, once a second, the rate of TOPIC, the min/max/std of "
+                                   "the period and the age of each message's stamp on arrival.")
+    p.add_argument("topic", metavar="TOPIC")
+    p.add_argument("--window", type=int, default=100, help="messages in the sliding window")
+    p.add_argument("--duration", type=float, default=0.0, help="exit after this many seconds")
+    p.add_argument("--json", help="write the last report to this file on exit")
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.hz"))
+
+    p = sub.add_parser("goal", help="send a navigation goal",
+                       description="Publish a Goal at (X, Y) metres in the odom frame, with an "
+                                   "optional final heading THETA in radians. Waits for a "
+                                   "subscriber; exits 1 if nobody listens.")
+    p.add_argument("x", type=_number, metavar="X")
+    p.add_argument("y", type=_number, metavar="Y")
+    p.add_argument("theta", type=_number, nargs="?", default=None, metavar="THETA")
+    p.add_argument("--tolerance", type=_number, default=0.25, help="position tolerance, m")
+    p.add_argument("--frame", default="odom", help="frame of X, Y (default odom)")
+    p.add_argument("--wait", type=_number, default=3.0,
+                   help="seconds to wait for a subscriber")
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.goal"))
+
+    p = sub.add_parser("stats", help="show a running service's counters",
+                       description="Ask SERVICE (a node name, e.g. planner) for its counters: "
+                                   "messages received, dropped as malformed or on overflow, "
+                                   "handler errors, timer overruns.")
+    p.add_argument("service", metavar="SERVICE")
+    p.add_argument("--timeout", type=_number, default=2.0)
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.stats"))
+
+    p = sub.add_parser("demo", help="run the end-to-end demo (what `make demo` runs)",
+                       description="Run the most complete end-to-end path built so far and leave a "
+                                   "Rerun recording.")
+    p.add_argument("--rerun", metavar="FILE.rrd", help="write a Rerun recording here")
+    p.add_argument("--count", type=int, default=500, help="messages of each kind")
+    p.set_defaults(func=_call("..demo"))
+
+    bench = sub.add_parser("bench", help="benchmarks (print a table, write JSON)",
+                           description="Benchmarks. Each prints a table and can write JSON.")
+    bsub = bench.add_subparsers(dest="bench", metavar="BENCH", required=True)
+    p = bsub.add_parser("bus", help="one-hop latency between two processes via the router",
+                        description="Start a zenoh router and a receiver process, send scan-sized "
+                                    "(800 float32 ranges) and CmdVel messages, and report the "
+                                    "one-hop latency percentiles.")
+    p.add_argument("--json", metavar="FILE", help="write the results here")
+    p.add_argument("--count", type=int, default=2000, help="timed messages of each kind")
+    p.add_argument("--warmup", type=int, default=200, help="untimed messages sent first")
+    p.add_argument("--rate", type=_number, default=500.0, help="send rate, Hz")
+    p.add_argument("--router", help="use this running router instead of starting one")
+    p.set_defaults(func=_call("..bench.bus"))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ConfigError as exc:
+        print(f"dompi: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,419 @@
+"""The node base every dompi service stands on: a Zenoh session and one dispatch thread.
+
+Zenoh delivers samples on its own threads, where nothing may block or call Zenoh. So a
+subscription's callback only appends the raw payload to that subscription's bounded queue (the
+oldest sample is dropped when it is full, and counted); decoding, the handler and the timers all
+run on the node's own dispatch thread, one at a time, so service code needs no locks. A payload
+that does not decode is counted, logged (throttled) and dropped; a handler that raises is counted
+and logged, and the node goes on. Counters are readable in-process (``node.counters()``) and over
+the bus: every node answers Zenoh queries on ``dompi/<robot>/stats/<service>`` with JSON.
+
+Typical use::
+
+    node = Node("planner")
+    node.subscribe("odom", Odometry, on_odom)
+    node.timer(0.05, plan_once)
+    node.spin()          # until SIGINT/SIGTERM or node.stop()
+"""
+
+from __future__ import annotations
+
+import json
+import queue
+import re
+import signal
+import threading
+import time
+from collections import deque
+from dataclasses import asdict, dataclass
+from typing import Callable
+
+import zenoh
+
+from . import keys, logs
+from .config import Config, load
+from .msgs import DecodeError, Message
+
+# Upper bound on how late the dispatch loop notices a stop request made by a signal handler,
+# which must not take locks (it may interrupt the very thread that holds them).
+_POLL_S = 0.05
+
+
+@dataclass
+class TopicCounters:
+    """What happened to the samples of one subscription."""
+
+    received: int = 0          # samples that arrived from Zenoh
+    dropped_overflow: int = 0  # discarded because the queue was full (the oldest goes)
+    dropped_decode: int = 0    # discarded because they were not a valid message of the type
+    handled: int = 0           # handler returned normally
+    handler_errors: int = 0    # handler raised
+
+
+class Subscription:
+    """One subscribed topic: its bounded queue, its handler and its counters."""
+
+    def __init__(self, topic: str, key: str, msg_type: type[Message], handler, depth: int):
+        self.topic = topic
+        self.key = key
+        self.msg_type = msg_type
+        self.handler = handler
+        self.queue: deque[tuple[bytes, float]] = deque(maxlen=depth)  # (payload, arrival)
+        self.counters = TopicCounters()
+        self.zenoh_subscriber = None
+
+
+class Timer:
+    """A periodic callback on the dispatch thread; late ticks are skipped and counted, not bunched."""
+
+    def __init__(self, period_s: float, callback: Callable[[], None]):
+        if not period_s > 0:
+            raise ValueError(f"timer period must be > 0 s (got {period_s})")
+        self.period_s = period_s
+        self.callback = callback
+        self.next_due = time.monotonic() + period_s
+        self.ticks = 0
+        self.overruns = 0
+        self.errors = 0
+        self.cancelled = False
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+
+def _short(exc: BaseException) -> str:
+    """Zenoh errors end with a Rust source location; a user needs only the sentence."""
+    return re.sub(r"\s+at \S+\.rs:\d+\.?$", "", str(exc)).strip()
+
+
+class Node:
+    """A dompi process on the bus: publish, subscribe, timers, liveliness, clean shutdown."""
+
+    def __init__(
+        self,
+        name: str,
+        config: Config | None = None,
+        *,
+        robot: str | None = None,
+        router: str | None = None,
+        mode: str | None = None,
+    ):
+        if not re.match(r"^[A-Za-z0-9_-]+$", name):
+            raise ValueError(f"node name {name!r} must be letters, digits, '_' or '-'")
+        self.name = name
+        self.config = config or load()
+        self.robot = robot or self.config.robot
+        keys.check_robot(self.robot)
+        self.router = router or self.config.zenoh.router
+        self.mode = mode or self.config.zenoh.mode
+        self.log = logs.setup(name)
+        self._throttle = logs.Throttle(self.log, self.config.node.log_throttle_s)
+        self._session: zenoh.Session | None = None
+        self._token = None
+        self._stats_queryable = None
+        self._publishers: dict[str, zenoh.Publisher] = {}
+        self._published: dict[str, int] = {}
+        self._subs: list[Subscription] = []
+        self._timers: list[Timer] = []
+        self._wake: queue.SimpleQueue = queue.SimpleQueue()
+        # Wall-clock time the message now being handled reached this process (Zenoh callback),
+        # so a handler can tell transport delay from its own queueing delay.
+        self.arrival_time = 0.0
+        self._stopping = False
+        self._thread: threading.Thread | None = None
+        self._lock = threading.Lock()  # guards declarations made from other threads
+
+    # ------------------------------------------------------------------ connection
+
+    def zenoh_config(self) -> zenoh.Config:
+        """Session config: our mode and endpoint, multicast scouting off, loopback listening."""
+        z = self.config.zenoh
+        cfg = zenoh.Config()
+        cfg.insert_json5("mode", json.dumps(self.mode))
+        cfg.insert_json5("connect/endpoints", json.dumps([self.router]))
+        cfg.insert_json5("connect/timeout_ms", str(int(z.connect_timeout_s * 1000)))
+        cfg.insert_json5("scouting/multicast/enabled", "false")
+        if self.mode == "peer":
+            # A peer listens on every interface by default; keep it on loopback unless told.
+            cfg.insert_json5("listen/endpoints", json.dumps(z.listen or ["tcp/127.0.0.1:0"]))
+        return cfg
+
+    @property
+    def connected(self) -> bool:
+        return self._session is not None
+
+    @property
+    def session(self) -> zenoh.Session:
+        """The open Zenoh session, for the rare tool that needs more than publish/subscribe."""
+        if self._session is None:
+            raise RuntimeError(f"node {self.name} is not connected")
+        return self._session
+
+    def open(self) -> bool:
+        """Connect, retrying while the router is unreachable; False if stopped before connecting."""
+        if self._session is not None:
+            return True
+        retry_s = self.config.zenoh.connect_retry_s
+        attempts = 0
+        while not self._stopping:
+            try:
+                session = zenoh.open(self.zenoh_config())
+                break
+            except zenoh.ZError as exc:
+                attempts += 1
+                self._throttle.warning(
+                    "connect",
+                    f"cannot reach the zenoh router at {self.router} ({_short(exc)}); "
+                    f"retrying every {retry_s:g} s",
+                )
+                self._sleep(retry_s)
+        else:
+            return False
+        with self._lock:
+            self._session = session
+            for sub in self._subs:
+                self._declare_subscriber(sub)
+            self._token = session.liveliness().declare_token(keys.health_key(self.name, self.robot))
+            self._stats_queryable = session.declare_queryable(
+                keys.key(f"stats/{self.name}", self.robot)
+            )
+        self.log.info(
+            "connected to %s as %s%s", self.router, self.mode,
+            f" after {attempts} failed attempt(s)" if attempts else "",
+        )
+        return True
+
+    def _sleep(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while not self._stopping and time.monotonic() < end:
+            time.sleep(min(_POLL_S, max(0.0, end - time.monotonic())))
+
+    # ------------------------------------------------------------------ publish
+
+    def publisher(self, topic: str, *, priority: zenoh.Priority | None = None,
+                  express: bool | None = None) -> zenoh.Publisher:
+        """Declare (once) the publisher of ``topic``; ``publish`` does this with defaults."""
+        pub = self._publishers.get(topic)
+        if pub is None:
+            if self._session is None:
+                raise RuntimeError(f"node {self.name} is not connected; call open() or spin() first")
+            express = self.config.node.express if express is None else express
+            options = {"express": express, "congestion_control": zenoh.CongestionControl.DROP}
+            if priority is not None:
+                options["priority"] = priority
+            with self._lock:
+                pub = self._session.declare_publisher(keys.key(topic, self.robot), **options)
+                self._publishers[topic] = pub
+        return pub
+
+    def publish(self, topic: str, msg: Message) -> None:
+        """Send ``msg`` on ``topic``: its ``seq`` is set from this node's per-topic count, and a
+        zero ``stamp`` is set to now (a stamp the caller set, e.g. a scan's, is kept)."""
+        count = self._published.get(topic, 0)
+        msg.seq = count
+        if msg.stamp == 0.0:
+            msg.stamp = time.time()
+        payload = msg.encode()
+        self.publisher(topic).put(payload)
+        self._published[topic] = count + 1
+
+    # ------------------------------------------------------------------ subscribe and timers
+
+    def subscribe(self, topic: str, msg_type: type[Message], handler: Callable[[Message], None],
+                  *, depth: int | None = None) -> Subscription:
+        """Call ``handler(msg)`` on the dispatch thread for each valid ``msg_type`` on ``topic``."""
+        depth = depth or self.config.node.queue_depth
+        sub = Subscription(topic, keys.key(topic, self.robot), msg_type, handler, depth)
+        with self._lock:
+            self._subs.append(sub)
+            if self._session is not None:
+                self._declare_subscriber(sub)
+        return sub
+
+    def _declare_subscriber(self, sub: Subscription) -> None:
+        wake = self._wake
+        queue = sub.queue
+        counters = sub.counters
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            # Zenoh's thread: copy the bytes out, queue them, wake the dispatcher. Nothing else.
+            item = (sample.payload.to_bytes(), time.time())
+            if len(queue) == queue.maxlen:
+                counters.dropped_overflow += 1
+            queue.append(item)  # deque.append is atomic; a full deque drops its oldest
+            counters.received += 1
+            wake.put(sub)
+
+        sub.zenoh_subscriber = self._session.declare_subscriber(sub.key, on_sample)
+
+    def timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
+        """Call ``callback()`` every ``period_s`` seconds on the dispatch thread."""
+        t = Timer(period_s, callback)
+        with self._lock:
+            self._timers.append(t)
+        return t
+
+    # ------------------------------------------------------------------ dispatch
+
+    def spin(self, install_signals: bool = True) -> None:
+        """Connect, then dispatch in this thread until SIGINT/SIGTERM or :meth:`stop`; then close."""
+        if install_signals and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, self._on_signal)
+            signal.signal(signal.SIGTERM, self._on_signal)
+        try:
+            if self.open():
+                self._dispatch_until_stopped()
+        finally:
+            self.close()
+
+    def start(self) -> "Node":
+        """Connect in this thread, then dispatch on a background thread (for tools and tests)."""
+        if not self.open():
+            raise RuntimeError(f"node {self.name} was stopped before it connected")
+        self._thread = threading.Thread(target=self._dispatch_until_stopped,
+                                        name=f"dompi-{self.name}", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """Ask the dispatch loop to end (safe from any thread, not from a signal handler)."""
+        self._stopping = True
+        self._wake.put(None)
+
+    @property
+    def stopping(self) -> bool:
+        return self._stopping
+
+    def _on_signal(self, signum, _frame) -> None:
+        # Only a flag: locks here could deadlock against the interrupted thread.
+        self._stopping = True
+
+    def _dispatch_until_stopped(self) -> None:
+        while not self._stopping:
+            self.dispatch_once(_POLL_S)
+
+    def dispatch_once(self, max_wait_s: float) -> None:
+        """Wait up to ``max_wait_s`` for work, then drain every queue and run due timers."""
+        now = time.monotonic()
+        wait = max_wait_s
+        for t in self._timers:
+            if not t.cancelled:
+                wait = min(wait, t.next_due - now)
+        try:
+            self._drain(self._wake.get(timeout=max(wait, 0.0)) if wait > 0 else self._wake.get_nowait())
+            while True:  # everything else that is already waiting, without sleeping again
+                self._drain(self._wake.get_nowait())
+        except queue.Empty:
+            pass
+        self._run_due_timers()
+        self._answer_stats_queries()
+
+    def _drain(self, sub: Subscription | None) -> None:
+        # A wake-up names the subscription that got data; its deque may already be empty when an
+        # earlier wake-up drained it, and None is only a nudge from stop().
+        while sub is not None and sub.queue:
+            try:
+                payload, self.arrival_time = sub.queue.popleft()
+            except IndexError:
+                return
+            self._deliver(sub, payload)
+
+    def _deliver(self, sub: Subscription, payload: bytes) -> None:
+        try:
+            msg = sub.msg_type.decode(payload)
+        except DecodeError as exc:
+            sub.counters.dropped_decode += 1
+            self._throttle.warning(
+                f"decode:{sub.topic}",
+                f"dropped a bad {sub.msg_type.__name__} on {sub.key}: {exc} "
+                f"({sub.counters.dropped_decode} dropped so far)",
+            )
+            return
+        try:
+            sub.handler(msg)
+            sub.counters.handled += 1
+        except Exception as exc:
+            sub.counters.handler_errors += 1
+            self._throttle.warning(
+                f"handler:{sub.topic}",
+                f"handler for {sub.key} raised {type(exc).__name__}: {exc}", exc_info=True,
+            )
+
+    def _run_due_timers(self) -> None:
+        now = time.monotonic()
+        for t in list(self._timers):
+            if t.cancelled or now < t.next_due:
+                continue
+            t.ticks += 1
+            try:
+                t.callback()
+            except Exception as exc:
+                t.errors += 1
+                self._throttle.warning(
+                    f"timer:{id(t)}", f"timer callback raised {type(exc).__name__}: {exc}",
+                    exc_info=True,
+                )
+            t.next_due += t.period_s
+            late = time.monotonic() - t.next_due
+            if late > 0:
+                skipped = int(late // t.period_s) + 1
+                t.overruns += skipped
+                t.next_due += skipped * t.period_s
+
+    def _answer_stats_queries(self) -> None:
+        q = self._stats_queryable
+        if q is None:
+            return
+        while True:
+            query = q.try_recv()
+            if query is None:
+                return
+            try:
+                query.reply(query.key_expr, json.dumps(self.counters()))
+            except zenoh.ZError as exc:
+                self._throttle.warning("stats", f"could not answer a stats query: {_short(exc)}")
+
+    # ------------------------------------------------------------------ introspection
+
+    def counters(self) -> dict:
+        """Per-topic subscription counters, publish counts and timer overruns, as plain data."""
+        return {
+            "node": self.name,
+            "subscriptions": {s.topic: asdict(s.counters) for s in self._subs},
+            "published": dict(self._published),
+            "timers": [
+                {"period_s": t.period_s, "ticks": t.ticks, "overruns": t.overruns, "errors": t.errors}
+                for t in self._timers
+            ],
+        }
+
+    # ------------------------------------------------------------------ shutdown
+
+    def close(self) -> None:
+        """Undeclare everything and close the session; safe to call twice."""
+        self.stop()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
+        with self._lock:
+            session, self._session = self._session, None
+            if session is None:
+                return
+            for sub in self._subs:
+                if sub.zenoh_subscriber is not None:
+                    sub.zenoh_subscriber.undeclare()
+                    sub.zenoh_subscriber = None
+            for entity in (self._stats_queryable, self._token, *self._publishers.values()):
+                if entity is not None:
+                    entity.undeclare()
+            self._stats_queryable = self._token = None
+            self._publishers.clear()
+        session.close()
+        self.log.info("closed")
+
+    def __enter__(self) -> "Node":
+        if not self.open():
+            raise RuntimeError(f"node {self.name} was stopped before it connected")
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self.close()

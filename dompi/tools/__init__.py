@@ -1,0 +1,1 @@
+"""Command-line tools over the bus (``dompi echo``, ``hz``, ``goal``, ``stats``)."""

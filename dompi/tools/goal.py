@@ -1,0 +1,30 @@
+"""``dompi goal X Y [THETA]``: send a navigation goal to the robot's planner."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from ..msgs import Goal
+from ..node import Node
+
+
+def run(args) -> int:
+    goal = Goal(x=args.x, y=args.y, theta=args.theta, tolerance=args.tolerance,
+                frame_id=args.frame)
+    goal.encode()  # check the values before touching the network
+    with Node("goal", robot=args.robot, router=args.router) as node:
+        pub = node.publisher("goal")
+        deadline = time.monotonic() + args.wait
+        while not pub.matching_status.matching and time.monotonic() < deadline:
+            time.sleep(0.02)
+        if not pub.matching_status.matching:
+            print(f"dompi goal: nobody subscribes to {pub.key_expr} after {args.wait:g} s "
+                  f"(is the planner running on robot {node.robot}?)", file=sys.stderr)
+            return 1
+        node.publish("goal", goal)
+        time.sleep(0.1)  # let the sample leave before the session closes
+    heading = "any heading" if args.theta is None else f"theta {args.theta:g} rad"
+    print(f"goal sent to {node.robot}: x {args.x:g} m, y {args.y:g} m, {heading}, "
+          f"tolerance {args.tolerance:g} m")
+    return 0
