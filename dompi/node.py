@@ -161,9 +161,14 @@ class Node:
                 break
             except zenoh.ZError as exc:
                 attempts += 1
+                reason = _short(exc)
+                if reason.startswith("Unable to connect"):
+                    reason = "no answer" + (
+                        f" within {self.config.zenoh.connect_timeout_s:g} s"
+                        if "Timeout" in reason else "")
                 self._throttle.warning(
                     "connect",
-                    f"cannot reach the zenoh router at {self.router} ({_short(exc)}); "
+                    f"cannot reach the zenoh router at {self.router} ({reason}); "
                     f"retrying every {retry_s:g} s",
                 )
                 self._sleep(retry_s)

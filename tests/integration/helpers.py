@@ -1,0 +1,83 @@
+"""Helper processes for the integration tests: `pub`, `sub`, `garbage` and `idle` roles.
+
+Each is a real dompi process talking to the router named by DOMPI_ROUTER, as a service would.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import numpy as np  # noqa: E402
+import zenoh  # noqa: E402
+
+from dompi import keys  # noqa: E402
+from dompi.node import Node  # noqa: E402
+from dompi.tools.topics import type_for  # noqa: E402
+from samples import digest, samples  # noqa: E402
+
+
+def pub(period_s: str = "0.05") -> None:
+    """Publish every sample message every period until SIGTERM."""
+    node = Node("pub")
+    msgs = samples()
+
+    def send_all() -> None:
+        for topic, msg in msgs.items():
+            node.publish(topic, msg)
+
+    node.timer(float(period_s), send_all)
+    print("ready", flush=True)
+    node.spin()
+
+
+def sub() -> None:
+    """Print one JSON line per valid message received, on any sample topic."""
+    node = Node("sub")
+    for topic in samples():
+        def on_msg(msg, topic=topic):
+            print(json.dumps({"topic": topic, "type": type(msg).__name__, "seq": msg.seq,
+                              "digest": digest(msg)}), flush=True)
+
+        node.subscribe(topic, type_for(topic), on_msg)
+    node.timer(0.2, lambda: print("alive", flush=True))
+    node.spin()
+
+
+def garbage(period_s: str = "0.01") -> None:
+    """Publish random bytes, truncated messages and wrong types on every sample topic (raw Zenoh)."""
+    rng = np.random.default_rng(3)
+    cfg = Node("garbage").zenoh_config()
+    valid = {t: m.encode() for t, m in samples().items()}
+    with zenoh.open(cfg) as session:
+        pubs = {t: session.declare_publisher(keys.key(t)) for t in valid}
+        print("ready", flush=True)
+        n = 0
+        while True:
+            for topic, p in pubs.items():
+                kind = n % 3
+                if kind == 0:
+                    payload = rng.bytes(int(rng.integers(0, 300)))
+                elif kind == 1:
+                    payload = valid[topic][: int(rng.integers(0, len(valid[topic])))]
+                else:  # a valid message of another type on this key
+                    payload = valid["cmd_vel" if topic != "cmd_vel" else "odom"]
+                p.put(payload)
+            n += 1
+            time.sleep(float(period_s))
+
+
+def idle() -> None:
+    """A node with nothing to do: used for connection and shutdown tests."""
+    node = Node("idle")
+    node.timer(0.1, lambda: print("tick", flush=True))
+    node.spin()
+
+
+if __name__ == "__main__":
+    role, *args = sys.argv[1:]
+    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle}[role](*args)

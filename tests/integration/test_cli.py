@@ -1,0 +1,103 @@
+"""The dompi command against live processes."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from conftest import bus_env
+from dompi.cli.main import build_parser
+from test_bus import received
+
+
+def test_echo_prints_decoded_messages(spawn):
+    pub = spawn("pub")
+    echo = spawn("echo", "odom", "--count", "2", cli=True)
+    assert echo.popen.wait(20) == 0, echo.stderr()
+    out = echo.stdout()
+    assert out.count("# Odometry") == 2
+    assert "x: 1.5" in out and "theta: 0.3" in out
+    scan = spawn("echo", "scan", "--count", "1", cli=True)
+    assert scan.popen.wait(20) == 0
+    assert "ranges: <float32 800 min" in scan.stdout()
+    assert "16 non-finite" in scan.stdout()
+    pub.terminate_timed()
+
+
+def test_hz_reports_the_rate(spawn, tmp_path):
+    pub = spawn("pub", "0.05")
+    out = tmp_path / "hz.json"
+    hz = spawn("hz", "cmd_vel", "--duration", "3", "--json", str(out), cli=True)
+    assert hz.popen.wait(20) == 0, hz.stderr()
+    report = json.loads(out.read_text())["report"]
+    assert 17.0 < report["rate_hz"] < 23.0, report
+    assert "average rate:" in hz.stdout()
+    assert report["stamp_age_mean_ms"] > 0
+    pub.terminate_timed()
+
+
+def test_goal_reaches_a_subscriber(spawn):
+    sub = spawn("sub")
+    assert sub.wait_for("alive")
+    goal = spawn("goal", "4", "-2.5", "1.57", cli=True)
+    assert goal.popen.wait(20) == 0, goal.stderr()
+    assert "goal sent" in goal.stdout()
+    goals = [r for r in received(sub) if r["topic"] == "goal"]
+    assert len(goals) == 1
+    sub.terminate_timed()
+
+
+def test_goal_without_a_listener_says_so(spawn):
+    goal = spawn("goal", "1", "2", "--wait", "0.5", cli=True)
+    assert goal.popen.wait(20) == 1
+    assert "nobody subscribes to dompi/" in goal.stderr()
+    assert "Traceback" not in goal.stderr()
+
+
+def test_stats_shows_a_nodes_counters(spawn):
+    sub = spawn("sub")
+    pub = spawn("pub")
+    assert sub.wait_for('"topic"')
+    stats = spawn("stats", "sub", cli=True)
+    assert stats.popen.wait(20) == 0, stats.stderr()
+    data = json.loads(stats.stdout())
+    assert data["node"] == "sub"
+    assert data["subscriptions"]["odom"]["received"] > 0
+    pub.terminate_timed()
+
+
+def test_bench_bus_writes_the_promised_json(router, tmp_path):
+    out = tmp_path / "bus.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "dompi", "bench", "bus", "--count", "200", "--warmup", "20",
+         "--json", str(out)],
+        env=bus_env(router, "bench"), capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    for kind in ("scan", "cmd_vel"):
+        r = data[kind]
+        assert r["count"] > 150, r
+        assert 0 < r["p50_ms"] <= r["p99_ms"] <= r["max_ms"] < 1000
+        assert r["transport"]["p50_ms"] <= r["p50_ms"]
+    assert data["setup"]["scan_payload_bytes"] > 6400
+    assert "| scan | handler |" in proc.stdout
+
+
+def test_every_subcommand_has_help(capsys):
+    parser = build_parser()
+    for argv in (["router"], ["echo"], ["hz"], ["goal"], ["stats"], ["demo"], ["bench", "bus"]):
+        with pytest.raises(SystemExit) as done:
+            parser.parse_args([*argv, "--help"])
+        assert done.value.code == 0
+        assert "usage: dompi" in capsys.readouterr().out
+
+
+def test_a_bad_number_is_an_argument_error(capsys):
+    with pytest.raises(SystemExit) as done:
+        build_parser().parse_args(["goal", "one", "2"])
+    assert done.value.code == 2
+    assert "'one' is not a number" in capsys.readouterr().err

@@ -1,0 +1,23 @@
+"""`dompi demo` (what `make demo` runs) leaves a valid Rerun recording of what it measured."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+
+def test_demo_prints_a_result_and_leaves_a_recording(tmp_path):
+    rrd = tmp_path / "demo.rrd"
+    proc = subprocess.run([sys.executable, "-m", "dompi", "demo", "--count", "100",
+                           "--rerun", str(rrd)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "result: every message arrived" in proc.stdout
+    rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
+    verify = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stdout + verify.stderr
+    listing = subprocess.run([rerun, "rrd", "print", str(rrd)], capture_output=True, text=True)
+    for entity in ("/bus/scan/latency_ms", "/bus/cmd_vel/latency_ms", "/bus/summary"):
+        assert entity in listing.stdout, f"{entity} missing from the recording"
+    assert "with 100 rows" in listing.stdout, "one latency sample per timed message"
