@@ -83,7 +83,7 @@ class Timer:
 
 def _short(exc: BaseException) -> str:
     """Zenoh errors end with a Rust source location; a user needs only the sentence."""
-    return re.sub(r"\s+at \S+\.rs:\d+\.?$", "", str(exc)).strip()
+    return re.sub(r"\s+at \S+\.rs:\d+\.?", "", str(exc)).strip()
 
 
 class Node:

@@ -89,10 +89,14 @@ class RouterProcess:
 
     def start(self, timeout_s: float = 15.0) -> "RouterProcess":
         out = open(self.log_path, "ab") if self.log_path else subprocess.DEVNULL
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "dompi", "router", "--listen", self.endpoint],
-            stdout=out, stderr=out, stdin=subprocess.DEVNULL,
-        )
+        try:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-m", "dompi", "router", "--listen", self.endpoint],
+                stdout=out, stderr=out, stdin=subprocess.DEVNULL,
+            )
+        finally:
+            if out is not subprocess.DEVNULL:
+                out.close()  # the child holds its own descriptor
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
