@@ -16,3 +16,26 @@ node:
   queue_depth: 16              # per-subscription samples kept; the oldest is dropped beyond
   log_throttle_s: 5.0          # one repeated warning per this many seconds per cause
   express: true                # publish without batching: lower latency
+
+sim:
+  control_dt_s: 0.05              # lockstep control period
+  counterfactual_horizon_s: 10.0  # how long the no-pedestrian branch runs looking for a response
+  robot:                          # the simulated chassis
+    length_m: 0.60
+    width_m: 0.50
+    max_speed_mps: 1.0
+    min_speed_mps: -0.5
+    max_yaw_rate_rps: 1.5
+    max_accel_mps2: 1.5
+    max_yaw_accel_rps2: 3.0
+    lag_s: 0.10                   # first-order actuator time constant
+  lidar:                          # RPLIDAR A2 as we run it
+    beams: 800
+    rate_hz: 10.0
+    range_min_m: 0.15
+    range_max_m: 12.0
+    noise_fraction: 0.01          # range noise σ as a fraction of the range
+    dropout_probability: 0.01
+    mount_x_m: 0.0
+    mount_y_m: 0.0
+    mount_yaw_rad: 0.0

@@ -21,6 +21,7 @@ from typing import Any, Mapping
 import yaml
 
 from . import keys
+from .errors import UserError
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_PATH = REPO_ROOT / "config" / "params.yaml"
@@ -29,7 +30,7 @@ _ENV_PREFIX = "DOMPI__"
 _ENDPOINT = re.compile(r"^(tcp|udp|tls|quic|ws|unixsock-stream)/.+$")
 
 
-class ConfigError(ValueError):
+class ConfigError(UserError):
     """A parameter file or override that cannot be used; the text names the key and the fix."""
 
 
@@ -110,6 +111,9 @@ def parse_section(cls: type, data: Any, section: str, source: str = "params.yaml
         if name not in data:
             continue
         where = f"{source}: {section}.{name}"
+        if dataclasses.is_dataclass(hints[name]):  # a nested group, e.g. sim.robot
+            values[name] = parse_section(hints[name], data[name], f"{section}.{name}", source)
+            continue
         value = _coerce(data[name], hints[name], where)
         _check_rules(value, f.metadata, where)
         values[name] = value

@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-from ..config import ConfigError
+from ..errors import UserError
 
 EPILOG = """\
 environment:
@@ -25,14 +25,16 @@ examples:
   dompi hz scan                    # lidar rate, jitter and stamp age
   dompi goal 10 0                  # drive to x=10 m, y=0 m, any heading
   dompi bench bus --json out.json  # one-hop latency through the router
+  dompi bench scenarios --scenario crossing_walk --planner pure_pursuit --runs 10
 """
 
 
-def _call(module: str, func: str = "run"):
+def _call(module: str, func: str = "run", absolute: bool = False):
     """Defer the import of a subcommand's module until it runs."""
 
     def runner(args):
-        return getattr(importlib.import_module(module, __package__), func)(args)
+        mod = importlib.import_module(module) if absolute else importlib.import_module(module, __package__)
+        return getattr(mod, func)(args)
 
     return runner
 
@@ -130,6 +132,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=_number, default=500.0, help="send rate, Hz")
     p.add_argument("--router", help="use this running router instead of starting one")
     p.set_defaults(func=_call("..bench.bus"))
+
+    p = bsub.add_parser("scenarios", help="planners × scenarios in the lockstep simulator",
+                        description="Run N seeded episodes of each scenario with each planner in "
+                                    "the lockstep simulator (scan → tracks → planner → robot at "
+                                    "0.05 s) on spawned workers; print a markdown table per "
+                                    "scenario, write every episode as JSON and plot the paper's "
+                                    "Fig. 3 and one trajectory per planner.")
+    p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE",
+                   help="scenario names in sim/scenarios/ (static, same_direction_slow, "
+                        "crossing_fast, crossing_walk) or paths to YAML files")
+    p.add_argument("--planner", nargs="+", required=True, metavar="NAME",
+                   help="planners, e.g. pure_pursuit")
+    p.add_argument("--runs", type=int, default=50, help="episodes per scenario and planner")
+    p.add_argument("--seed", type=int, default=0, help="batch seed; same seed, same numbers")
+    p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
+    p.add_argument("--tracks", default="truth", choices=["truth", "none"],
+                   help="what the planners get as tracks: ground truth of the pedestrians the "
+                        "scan sees, or nothing")
+    p.add_argument("--json", metavar="FILE", help="write the aggregate and every episode here")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="write the Fig. 3-style figure here, and FILE_trajectories.png")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_call("sim.bench.batch", absolute=True))
+
+    p = bsub.add_parser("sim", help="speed of the simulator and of the harness",
+                        description="Time one world step with 5 pedestrians and an 800-beam scan, "
+                                    "and the harness's share of an episode with a planner that "
+                                    "takes 2.5 ms a step.")
+    p.add_argument("--json", metavar="FILE", help="write the results here")
+    p.set_defaults(func=_call("sim.bench.speed", absolute=True))
     return parser
 
 
@@ -137,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except ConfigError as exc:
+    except UserError as exc:
         print(f"dompi: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,0 +1,1 @@
+"""dompi services: each its own process, with a thin Zenoh shell around plain algorithms."""

@@ -1,0 +1,1 @@
+"""The planner service: reference path, DO-MPPI and the baselines."""

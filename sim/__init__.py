@@ -1,0 +1,1 @@
+"""The simulator: world, robot, pedestrians, lidar model, scenarios, devices and the bench."""

@@ -1,0 +1,1 @@
+"""The lockstep benchmark harness: episodes, metrics, batches over scenarios and planners."""

@@ -1,0 +1,175 @@
+"""``dompi bench scenarios``: many episodes over scenarios × planners, on every core.
+
+Episode ``i`` of a scenario is the same for every planner (same pedestrians, same noise), so the
+comparison is paired. Workers are spawned processes (never forked); results are put back in
+(scenario, planner, run) order, so the JSON does not depend on which worker finished first. Every
+number outside each record's "timing" is identical for the same seed, bit for bit.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import multiprocessing
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from ..scenario import load as load_scenario
+from .episode import EpisodeConfig, load_config, run_episode, stream
+from .registry import make_planner, make_tracks
+
+
+@functools.lru_cache(maxsize=32)
+def _scenario(name_or_path: str):
+    return load_scenario(name_or_path)
+
+
+@functools.lru_cache(maxsize=1)
+def _config() -> EpisodeConfig:
+    return load_config()
+
+
+def run_one(task: tuple) -> dict:
+    """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory)."""
+    scenario_name, planner_name, run, seed, tracks, keep = task
+    sc = _scenario(scenario_name)
+    episode = sc.episode(seed, stream(seed, run, "scenario"))
+    result = run_episode(episode, make_planner(planner_name), make_tracks(tracks), run, seed,
+                         _config(), record=keep)
+    result.update(planner=planner_name, run=run, tracks=tracks)
+    if not keep:
+        result["trajectory"] = result["pedestrian_tracks"] = None
+    return result
+
+
+def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
+              tracks: str = "truth", progress: bool = True) -> list[dict]:
+    """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots)."""
+    _config()  # fail on a bad parameter, file or name before starting any worker
+    for s in scenarios:
+        _scenario(s)
+    for p in planners:
+        make_planner(p)
+    make_tracks(tracks)
+    tasks = [(s, p, r, seed, tracks, r == 0) for s in scenarios for p in planners for r in range(runs)]
+    results: dict[tuple, dict] = {}
+    bar = _progress(len(tasks), progress)
+    if workers <= 1:
+        for t in tasks:
+            results[t[:3]] = run_one(t)
+            bar.update(1)
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futures = {pool.submit(run_one, t): t for t in tasks}
+            for f in as_completed(futures):
+                results[futures[f][:3]] = f.result()
+                bar.update(1)
+    bar.close()
+    return [results[t[:3]] for t in tasks]
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="episodes", unit="ep", disable=not enabled, file=sys.stderr,
+                dynamic_ncols=True)
+
+
+def _mean(values) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else None
+
+
+def aggregate(episodes: list[dict]) -> list[dict]:
+    """One row per (scenario, planner): rates in %, means over episodes, pooled step times."""
+    groups: dict[tuple, list[dict]] = {}
+    for e in episodes:
+        groups.setdefault((e["scenario"], e["planner"]), []).append(e)
+    rows = []
+    for (scenario, planner), eps in groups.items():
+        steps = np.concatenate([e["planner_step_ms"] for e in eps]) if eps else np.zeros(0)
+        gaps = [e["min_ped_gap_m"] for e in eps if e["min_ped_gap_m"] is not None]
+        responses = [e["response_time_s"] for e in eps if e["response_time_s"] is not None]
+        rows.append({
+            "scenario": scenario,
+            "planner": planner,
+            "runs": len(eps),
+            "success_pct": 100.0 * sum(e["success"] for e in eps) / len(eps),
+            "collision_pct": 100.0 * sum(e["collision"] for e in eps) / len(eps),
+            "ate_m": _mean(e["ate_m"] for e in eps),
+            "time_to_goal_s": _mean(e["time_to_goal_s"] for e in eps),
+            "path_length_m": _mean(e["path_length_m"] for e in eps),
+            "min_ped_gap_m_mean": _mean(gaps),
+            "min_ped_gap_m_worst": float(min(gaps)) if gaps else None,
+            "min_ped_center_m_mean": _mean(e["min_ped_center_m"] for e in eps),
+            "min_static_clearance_m_mean": _mean(e["min_static_clearance_m"] for e in eps),
+            "response_time_s_mean": _mean(responses),
+            "response_time_s_max": float(max(responses)) if responses else None,
+            "responses": len(responses),
+            "timing": {
+                "planner_ms_mean": float(steps.mean()) if steps.size else None,
+                "planner_ms_p99": float(np.percentile(steps, 99)) if steps.size else None,
+                "harness_fraction_mean": _mean(e["timing"]["harness_fraction"] for e in eps),
+            },
+        })
+    return rows
+
+
+def _fmt(v, digits=2) -> str:
+    return "–" if v is None else f"{v:.{digits}f}"
+
+
+def format_table(rows: list[dict]) -> str:
+    out = []
+    for scenario in dict.fromkeys(r["scenario"] for r in rows):
+        out += [f"\n### {scenario}\n",
+                "| planner | runs | success % | collision % | ATE m | ms/step mean | ms/step p99 | "
+                "min gap to people m (mean / worst) | min static clearance m | response s (mean / max) |",
+                "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            if r["scenario"] != scenario:
+                continue
+            t = r["timing"]
+            out.append(
+                f"| {r['planner']} | {r['runs']} | {r['success_pct']:.1f} | {r['collision_pct']:.1f} | "
+                f"{_fmt(r['ate_m'], 3)} | {_fmt(t['planner_ms_mean'], 3)} | {_fmt(t['planner_ms_p99'], 3)} | "
+                f"{_fmt(r['min_ped_gap_m_mean'])} / {_fmt(r['min_ped_gap_m_worst'])} | "
+                f"{_fmt(r['min_static_clearance_m_mean'])} | "
+                f"{_fmt(r['response_time_s_mean'])} / {_fmt(r['response_time_s_max'])} |")
+    return "\n".join(out)
+
+
+def to_json(episodes: list[dict], rows: list[dict], args: dict) -> str:
+    """Aggregate and every episode; per-step arrays are left out (trajectories go to the plot)."""
+    skip = {"trajectory", "pedestrian_tracks", "planner_step_ms"}
+    clean = [{k: v for k, v in e.items() if k not in skip} for e in episodes]
+    doc = {"command": args, "machine": {"cpu_count": os.cpu_count()},
+           "aggregate": rows, "episodes": clean}
+    return json.dumps(doc, indent=1, sort_keys=True)
+
+
+def run(args) -> int:
+    from .plots import plot_figure, plot_trajectories
+
+    workers = args.workers or min(os.cpu_count() or 1, 2)
+    episodes = run_batch(args.scenario, args.planner, args.runs, args.seed, workers, args.tracks,
+                         progress=not args.no_progress)
+    rows = aggregate(episodes)
+    print(format_table(rows))
+    command = {"scenario": args.scenario, "planner": args.planner, "runs": args.runs,
+               "seed": args.seed, "tracks": args.tracks}
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(to_json(episodes, rows, command))
+        print(f"\nwrote {args.json}")
+    if args.plot:
+        plot_figure(rows, args.plot)
+        traj = str(Path(args.plot).with_name(Path(args.plot).stem + "_trajectories.png"))
+        plot_trajectories([e for e in episodes if e["run"] == 0], traj)
+        print(f"wrote {args.plot} and {traj}")
+    return 0

@@ -1,0 +1,122 @@
+"""The lockstep harness: determinism, the counterfactual response time, the CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from dompi.planning import Command
+from services.planner.baselines.pure_pursuit import PurePursuit
+from sim import scenario
+from sim.bench.batch import aggregate, run_batch, to_json
+from sim.bench.episode import run_episode, stream
+from sim.bench.registry import TruthTracks
+
+LIDAR_PERIOD_S = 0.1
+
+
+class BrakeOnSight(PurePursuit):
+    """Follows the path, and stops dead `delay_s` after the first track appears."""
+
+    name = "brake_on_sight"
+
+    def __init__(self, delay_s: float = 0.0):
+        super().__init__()
+        self.delay_s = delay_s
+        self.seen_at = None
+
+    def plan(self, obs):
+        if obs.tracks and self.seen_at is None:
+            self.seen_at = obs.t
+        if self.seen_at is not None and obs.t - self.seen_at >= self.delay_s - 1e-9:
+            return Command(0.0, 0.0)
+        return super().plan(obs)
+
+
+def episode(name: str, run: int = 0, seed: int = 0):
+    return scenario.load(name).episode(seed, stream(seed, run, "scenario"))
+
+
+@pytest.mark.parametrize("name", ["crossing_walk", "crossing_fast", "same_direction_slow"])
+def test_a_controller_that_brakes_on_sight_responds_within_one_lidar_period(name):
+    r = run_episode(episode(name), BrakeOnSight(), TruthTracks(), 0, 0)
+    assert r["first_sight_s"] is not None, "the pedestrians were never seen"
+    assert r["response_time_s"] is not None
+    assert r["response_time_s"] <= LIDAR_PERIOD_S + 1e-9
+
+
+def test_a_late_reaction_is_measured_as_late():
+    r = run_episode(episode("crossing_walk"), BrakeOnSight(delay_s=0.5), TruthTracks(), 0, 0)
+    assert math.isclose(r["response_time_s"], 0.5, abs_tol=0.05 + 1e-9), r["response_time_s"]
+
+
+def test_a_planner_that_ignores_people_never_responds_and_collides():
+    r = run_episode(episode("crossing_fast"), PurePursuit(), TruthTracks(), 0, 0)
+    assert r["response_time_s"] is None
+    assert r["collision"] and r["collided_with"].startswith("pedestrian")
+    assert r["min_ped_gap_m"] < 0
+
+
+def test_metrics_are_physical_on_a_successful_run():
+    r = run_episode(episode("static"), PurePursuit(), TruthTracks(), 0, 0)
+    assert r["success"] and not r["collision"]
+    assert 10.0 / 0.8 < r["time_to_goal_s"] < 20.0
+    assert r["path_length_m"] >= 9.75  # at least start to goal, less the tolerance
+    assert 0.0 <= r["ate_m"] < 0.1
+    assert 0.0 < r["min_static_clearance_m"] < 1.0
+    assert r["min_ped_gap_m"] is None and r["response_time_s"] is None
+    assert 0.0 < r["timing"]["harness_fraction"] <= 1.0
+
+
+def strip_timing(doc):
+    if isinstance(doc, dict):
+        return {k: strip_timing(v) for k, v in doc.items() if k != "timing"}
+    if isinstance(doc, list):
+        return [strip_timing(v) for v in doc]
+    return doc
+
+
+def test_same_seed_same_numbers_whatever_the_workers():
+    args = dict(scenarios=["crossing_walk", "same_direction_slow"], planners=["pure_pursuit"],
+                runs=3, seed=11, progress=False)
+    one = run_batch(workers=1, **args)
+    two = run_batch(workers=2, **args)
+    a = strip_timing(json.loads(to_json(one, aggregate(one), {})))
+    b = strip_timing(json.loads(to_json(two, aggregate(two), {})))
+    assert a == b
+    other = run_batch(workers=1, **{**args, "seed": 12})
+    c = strip_timing(json.loads(to_json(other, aggregate(other), {})))
+    assert c != a, "a different seed must give different episodes"
+
+
+def test_bench_scenarios_cli_writes_table_json_and_plots(tmp_path):
+    out, plot = tmp_path / "r.json", tmp_path / "fig.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "dompi", "bench", "scenarios", "--scenario", "crossing_walk", "static",
+         "--planner", "pure_pursuit", "--runs", "3", "--json", str(out), "--plot", str(plot),
+         "--no-progress"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "### crossing_walk" in proc.stdout and "| pure_pursuit | 3 |" in proc.stdout
+    doc = json.loads(out.read_text())
+    assert len(doc["episodes"]) == 6 and len(doc["aggregate"]) == 2
+    for row in doc["aggregate"]:
+        assert 0 <= row["success_pct"] <= 100 and 0 <= row["collision_pct"] <= 100
+        assert row["success_pct"] + row["collision_pct"] <= 100
+    assert plot.stat().st_size > 10_000
+    assert (tmp_path / "fig_trajectories.png").stat().st_size > 10_000
+
+
+def test_bench_scenarios_cli_names_a_bad_scenario_field(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robot: {start: [0, 0], goal: [3, 0]}\npedestrians: [{start: [1, 1], heading_rad: 0, speed_mps: fast}]\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "dompi", "bench", "scenarios", "--scenario", str(bad),
+         "--planner", "pure_pursuit", "--runs", "1", "--no-progress"],
+        capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "bad.yaml: pedestrians[0].speed_mps: must be a number" in proc.stderr
+    assert "Traceback" not in proc.stderr
