@@ -156,6 +156,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.batch", absolute=True))
 
+    p = bsub.add_parser("planner", help="DO-MPPI cycle time and its breakdown",
+                        description="Time the DO-MPPI optimizer cycle (noise, rollout, every "
+                                    "critic, update, smoothing) on a fixed scene and print p50/p90/"
+                                    "p99 and the time of each stage and critic.")
+    p.add_argument("--samples", type=int, default=2000, help="K")
+    p.add_argument("--steps", type=int, default=30, help="T")
+    p.add_argument("--obstacles", type=int, default=10, help="tracked people")
+    p.add_argument("--cycles", type=int, default=300)
+    p.add_argument("--json", metavar="FILE", help="write the results here")
+    p.set_defaults(func=_call("services.planner.bench", absolute=True))
+
     p = bsub.add_parser("sim", help="speed of the simulator and of the harness",
                         description="Time one world step with 5 pedestrians and an 800-beam scan, "
                                     "and the harness's share of an episode with a planner that "

@@ -15,6 +15,8 @@ from dompi.msgs import Track
 
 PLANNERS = {
     "pure_pursuit": "services.planner.baselines.pure_pursuit:PurePursuit",
+    "do_mppi": "services.planner.do_mppi:DoMPPI",
+    "mppi": "services.planner.do_mppi:StandardMPPI",
 }
 
 

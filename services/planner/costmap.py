@@ -1,0 +1,113 @@
+"""The local costmap: a rolling window around the robot, built from scans, with an inflation field.
+
+Each scan marks the cells its returns fall in and clears the cells its beams cross (ray tracing);
+a beam with no return clears nothing (it may be a dropout). The static map, when known, is laid
+underneath. Instead of Nav2's inflated cost values the critics read a distance field: metres from
+each cell to the nearest lethal cell (scipy's Euclidean distance transform), which the obstacle
+critic turns into collision, critical and repulsion costs against the footprint.
+
+Option ``clear_moving_tracks``: returns within a moving track's radius are not marked, so a walking
+person is left to the dynamic-obstacle critic instead of being frozen into the map.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.ndimage import distance_transform_edt
+
+from dompi.grid import OCCUPIED, OccupancyGrid
+from dompi.msgs import Scan, Track
+
+from .params import CostmapParams
+
+
+@njit(cache=True)
+def _raytrace(grid, x0, y0, res, sx, sy, hx, hy, valid, skip):
+    """Clear each beam's cells from the sensor (sx, sy) to its hit (hx, hy); mark the hit cell."""
+    n = grid.shape[0]
+    for i in range(hx.shape[0]):
+        if not valid[i]:
+            continue
+        dx, dy = hx[i] - sx, hy[i] - sy
+        length = math.sqrt(dx * dx + dy * dy)
+        steps = int(length / (0.5 * res))
+        for s in range(steps):
+            f = s / max(steps, 1)
+            c = int(math.floor((sx + f * dx - x0) / res))
+            r = int(math.floor((sy + f * dy - y0) / res))
+            if 0 <= r < n and 0 <= c < n:
+                grid[r, c] = 0
+        if skip[i]:
+            continue
+        c = int(math.floor((hx[i] - x0) / res))
+        r = int(math.floor((hy[i] - y0) / res))
+        if 0 <= r < n and 0 <= c < n:
+            grid[r, c] = 1
+
+
+class LocalCostmap:
+    """Obstacles seen by the lidar around the robot, and the distance field the critics read."""
+
+    def __init__(self, params: CostmapParams | None = None):
+        self.p = params or CostmapParams()
+        self.res = self.p.resolution_m
+        self.n = int(round(self.p.size_m / self.res))
+        self.marks = np.zeros((self.n, self.n), dtype=np.uint8)  # 1 = seen occupied
+        self.origin = None  # (x0, y0) of cell (0, 0), a multiple of the resolution
+        self.distance = np.full((self.n, self.n), np.float32(self.p.size_m), dtype=np.float32)
+        self._static = None
+
+    def _recenter(self, x: float, y: float) -> None:
+        half = self.n * self.res / 2
+        x0 = math.floor((x - half) / self.res) * self.res
+        y0 = math.floor((y - half) / self.res) * self.res
+        if self.origin is None:
+            self.origin = (x0, y0)
+            return
+        dc = int(round((x0 - self.origin[0]) / self.res))
+        dr = int(round((y0 - self.origin[1]) / self.res))
+        if dc or dr:
+            shifted = np.zeros_like(self.marks)
+            src = self.marks[max(dr, 0):self.n + min(dr, 0), max(dc, 0):self.n + min(dc, 0)]
+            shifted[max(-dr, 0):max(-dr, 0) + src.shape[0], max(-dc, 0):max(-dc, 0) + src.shape[1]] = src
+            self.marks = shifted
+            self.origin = (x0, y0)
+
+    def update(self, scan: Scan, scan_pose, tracks: list[Track] = (),
+               static_map: OccupancyGrid | None = None) -> None:
+        """Fold one scan (robot frame, taken at ``scan_pose``) into the map; rebuild the field."""
+        x, y, th = (float(v) for v in scan_pose)
+        self._recenter(x, y)
+        angles = scan.angle_min + scan.angle_increment * np.arange(len(scan.ranges)) + th
+        r = scan.ranges.astype(np.float64)
+        valid = np.isfinite(r)
+        r = np.where(valid, r, 0.0)
+        hx, hy = x + r * np.cos(angles), y + r * np.sin(angles)
+        skip = np.zeros(len(r), dtype=np.bool_)
+        if self.p.clear_moving_tracks and tracks:
+            for t in tracks:
+                if t.confirmed and math.hypot(t.vx, t.vy) >= self.p.moving_speed_mps:
+                    skip |= np.hypot(hx - t.x, hy - t.y) <= t.radius + self.p.track_clear_margin_m
+        _raytrace(self.marks, self.origin[0], self.origin[1], self.res, x, y, hx, hy, valid, skip)
+        lethal = self.marks.astype(bool)
+        if static_map is not None and self.p.use_static_map:
+            lethal |= self._static_window(static_map)
+        if lethal.any():
+            self.distance = (distance_transform_edt(~lethal) * self.res).astype(np.float32)
+        else:
+            self.distance = np.full((self.n, self.n), np.float32(self.p.size_m), dtype=np.float32)
+
+    def _static_window(self, static_map: OccupancyGrid) -> np.ndarray:
+        xs = self.origin[0] + (np.arange(self.n) + 0.5) * self.res
+        ys = self.origin[1] + (np.arange(self.n) + 0.5) * self.res
+        gx, gy = np.meshgrid(xs, ys)
+        return static_map.occupied_at(gx, gy)
+
+    def lethal_grid(self) -> OccupancyGrid:
+        """The current window as an occupancy grid (for path search and viewing)."""
+        data = np.where(self.distance <= 0.0, OCCUPIED, 0).astype(np.uint8)
+        x0, y0 = self.origin if self.origin else (0.0, 0.0)
+        return OccupancyGrid(x0, y0, self.res, data)

@@ -1,0 +1,111 @@
+"""DO-MPPI and standard MPPI from one code path: the local planner the paper proposes, and the one
+it is compared with.
+
+``do_mppi``: every critic, the dynamic-obstacle critic fed by the tracks, and (by default) moving
+people kept out of the costmap so the critic, not a frozen snapshot, handles them.
+``mppi``: the same optimizer and critics without the dynamic critic; people are only what the
+current scans put in the costmap, as in the paper's "standard MPPI".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from dompi.config import load
+from dompi.planning import Command, Observation
+
+from .costmap import LocalCostmap
+from .mppi.critics.dynamic_obstacles import predict
+from .mppi.optimizer import Optimizer
+from .params import PlannerParams
+from .reference_path import PathWindow, astar, straight_line
+
+
+def load_params() -> PlannerParams:
+    return load().section("planner", PlannerParams)
+
+
+class MPPIPlanner:
+    """A :class:`dompi.planning.Planner`: Observation in, Command out, costmap and path inside."""
+
+    def __init__(self, params: PlannerParams | None = None, dynamic: bool = True,
+                 name: str | None = None, background_noise: bool = True):
+        params = params or load_params()
+        if not dynamic:  # standard MPPI: people stay in the costmap as the scans see them
+            params = dataclasses.replace(
+                params, costmap=dataclasses.replace(params.costmap, clear_moving_tracks=False))
+        self.params = params
+        self.dynamic = dynamic
+        self.name = name or ("do_mppi" if dynamic else "mppi")
+        self.background_noise = background_noise
+        self.optimizer = Optimizer(params, dynamic)
+        self.costmap = LocalCostmap(params.costmap)
+        self._scan_stamp = None
+        self._path_source = None
+        self._window: PathWindow | None = None
+        self.last = None  # the last CycleResult, for LocalPlan messages
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.optimizer.reset(rng, background_noise=self.background_noise)
+        self.costmap = LocalCostmap(self.params.costmap)
+        self._scan_stamp = None
+        self._path_source = None
+        self._window = None
+        self.last = None
+
+    def reference_path(self, obs: Observation) -> np.ndarray:
+        """The path given in the observation, else A* on the static map, else a straight line."""
+        if len(obs.path):
+            return obs.path
+        if obs.static_map is not None:
+            clearance = obs.footprint.inscribed_radius + self.params.obstacles.collision_margin_m
+            path = astar(obs.static_map, obs.pose, (obs.goal.x, obs.goal.y), clearance,
+                         spacing_m=self.params.path.spacing_m)
+            if path is not None:
+                return path
+        return straight_line(obs.pose, (obs.goal.x, obs.goal.y), self.params.path.spacing_m)
+
+    def plan(self, obs: Observation) -> Command:
+        x, y, th = (float(v) for v in obs.pose)
+        goal_distance = math.hypot(obs.goal.x - x, obs.goal.y - y)
+        heading_ok = obs.goal.theta is None or abs(math.remainder(th - obs.goal.theta, math.tau)) \
+            <= obs.goal.yaw_tolerance
+        if goal_distance <= obs.goal.tolerance and heading_ok:
+            return Command(0.0, 0.0, {"status": "goal reached"})
+        key = (obs.goal.x, obs.goal.y, id(obs.path))
+        if self._window is None or self._path_source != key:
+            self._window = PathWindow(self.reference_path(obs), self.params.path.window_points)
+            self._path_source = key
+        if obs.scan is not None and obs.scan.stamp != self._scan_stamp:
+            self.costmap.update(obs.scan, obs.scan_pose, obs.tracks, obs.static_map)
+            self._scan_stamp = obs.scan.stamp
+        o = self.params.optimizer
+        if self.dynamic and obs.tracks:
+            lead = max(obs.t - (obs.scan.stamp if obs.scan is not None else obs.t), 0.0)
+            centres, radii = predict(obs.tracks, (x, y), lead, o.steps, o.model_dt_s,
+                                     self.params.dynamic_obstacles)
+        else:
+            centres = np.zeros((0, o.steps, 2), np.float32)
+            radii = np.zeros((0, o.steps), np.float32)
+        goal = np.array([obs.goal.x, obs.goal.y,
+                         np.nan if obs.goal.theta is None else obs.goal.theta], dtype=np.float64)
+        origin = self.costmap.origin or (x - 1e6, y - 1e6)
+        result = self.optimizer.cycle(
+            (x, y, th), obs.velocity, self._window.window(x, y), goal, goal_distance,
+            self.costmap.distance, origin, self.costmap.res, obs.footprint, centres, radii)
+        result.predictions = centres
+        self.last = result
+        return Command(result.v, result.w, {"status": result.status})
+
+
+class DoMPPI(MPPIPlanner):
+    def __init__(self, params: PlannerParams | None = None, **kwargs):
+        super().__init__(params, dynamic=True, **kwargs)
+
+
+class StandardMPPI(MPPIPlanner):
+    def __init__(self, params: PlannerParams | None = None, **kwargs):
+        super().__init__(params, dynamic=False, **kwargs)

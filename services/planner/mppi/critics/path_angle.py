@@ -1,0 +1,38 @@
+"""PathAngle (weight 4.0): when the robot faces too far away from the path ahead, penalise the
+angle between each trajectory's final heading and the bearing from its end to that path point
+(Nav2: acts only beyond max_angle_to_furthest)."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from .base import Critic
+
+
+@njit(parallel=True, cache=True)
+def _score(traj, px, py, weight, costs):
+    T = traj.shape[1]
+    for k in prange(traj.shape[0]):
+        x, y, th = traj[k, T - 1, 0], traj[k, T - 1, 1], traj[k, T - 1, 2]
+        d = math.atan2(py - y, px - x) - th
+        costs[k] += weight * abs(math.atan2(math.sin(d), math.cos(d)))
+
+
+class PathAngleCritic(Critic):
+    name = "path_angle"
+
+    def __init__(self, params, goal_threshold_m: float):
+        super().__init__(params)
+        self.goal_threshold_m = goal_threshold_m
+
+    def score(self, data) -> None:
+        if len(data.path) < 2 or data.goal_distance <= self.goal_threshold_m:
+            return
+        i = min(data.furthest_reached + self.p.offset_from_furthest, len(data.path) - 1)
+        x, y, th = data.state
+        d = math.atan2(data.path[i, 1] - y, data.path[i, 0] - x) - th
+        if abs(math.atan2(math.sin(d), math.cos(d))) < self.p.max_angle_to_furthest_rad:
+            return
+        _score(data.trajectories, data.path[i, 0], data.path[i, 1], self.p.weight, data.costs)

@@ -1,0 +1,167 @@
+"""The MPPI optimizer: sample, roll out, score, weight, update, smooth, shift.
+
+One cycle (§2.1 of the paper, with Nav2's practical parts):
+1. noise δu ~ N(0, Σ), K×T×2, drawn a cycle ahead (noise.py);
+2. roll out v = u + δu through the differential-drive model with velocity and acceleration
+   limits (motion_model.py);
+3. every enabled critic adds its cost S(τ_k) (critics/);
+4. the control cost γ/σ² · Σ_t u_t·δu_t per axis (Nav2);
+5. weights w_k = exp(−(S_k − min S)/λ) / Σ_j exp(−(S_j − min S)/λ);
+6. the update u* = Σ_k w_k v_k, which is u + Σ_k w_k δu_k where nothing was clipped;
+7. a Savitzky-Golay filter over the sequence, seeded with the last commands sent (scipy);
+8. the first control is the command; the sequence shifts one step (warm start).
+When every sample collides the cycle stops: a zero command, the reason, and a fresh sequence.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.signal import savgol_coeffs
+
+from ..params import PlannerParams
+from .critic_data import CriticData
+from .critics import (ConstraintCritic, DynamicObstaclesCritic, GoalAngleCritic, GoalCritic,
+                      ObstaclesCritic, PathAlignCritic, PathAngleCritic, PathFollowCritic,
+                      PreferForwardCritic)
+from .motion_model import rollout, rollout_serial
+from .noise import NoiseGenerator
+from .update import control_cost, weighted_controls
+from .update import weights as _weights
+
+SG_WINDOW = 9   # Nav2's Savitzky-Golay window: 9 points, quadratic
+SG_HISTORY = 4  # commands already sent that seed the filter
+SG_COEFFS = savgol_coeffs(SG_WINDOW, 2)
+
+
+def mppi_weights(costs: np.ndarray, temperature: float) -> np.ndarray:
+    """w_k = exp(−(S_k − min S)/λ), normalised: the information-theoretic weights."""
+    return _weights(np.asarray(costs, dtype=np.float64), float(temperature))
+
+
+@dataclass
+class CycleResult:
+    v: float
+    w: float
+    status: str
+    optimal: np.ndarray            # T×3 rollout of the new nominal sequence
+    samples: np.ndarray            # a few sampled rollouts, S×T×3
+    sample_costs: np.ndarray
+    critic_ms: dict = field(default_factory=dict)
+    timing_ms: dict = field(default_factory=dict)
+
+
+class Optimizer:
+    def __init__(self, params: PlannerParams, dynamic: bool):
+        self.params = params
+        o = params.optimizer
+        self.o = o
+        goal_m = params.goal.threshold_to_consider_m
+        critics = [
+            ConstraintCritic(params.constraint, o.v_min_mps, o.v_max_mps, o.w_max_rps),
+            GoalCritic(params.goal),
+            GoalAngleCritic(params.goal_angle),
+            PathAlignCritic(params.path_align, goal_m),
+            PathFollowCritic(params.path_follow, goal_m),
+            PathAngleCritic(params.path_angle, goal_m),
+            PreferForwardCritic(params.prefer_forward),
+            ObstaclesCritic(params.obstacles),
+        ]
+        if dynamic:
+            critics.append(DynamicObstaclesCritic(params.dynamic_obstacles, o.collision_cost))
+        self.critics = [c for c in critics if c.enabled]
+        K, T = o.samples, o.steps
+        self.controls = np.zeros((K, T, 2), dtype=np.float32)
+        self.trajectories = np.zeros((K, T, 3), dtype=np.float32)
+        self.headings = np.zeros((K, T, 2), dtype=np.float32)
+        self.noise: NoiseGenerator | None = None
+        self.reset(np.random.default_rng(0))
+
+    def reset(self, rng: np.random.Generator, background_noise: bool = True) -> None:
+        o = self.o
+        self.nominal = np.zeros((o.steps, 2), dtype=np.float32)
+        self.history = np.zeros((SG_HISTORY, 2), dtype=np.float32)
+        if self.noise is not None:
+            self.noise.close()
+        self.noise = NoiseGenerator(o.samples, o.steps, o.v_std_mps, o.w_std_rps, rng,
+                                    background=background_noise)
+
+    def _rollout(self, state, velocity, nominal, noise, controls, trajectories, headings,
+                 kernel=rollout) -> None:
+        o = self.o
+        kernel(state, float(velocity[0]), float(velocity[1]), nominal, noise, o.model_dt_s,
+               o.v_min_mps, o.v_max_mps, o.w_max_rps, o.accel_max_mps2, o.yaw_accel_max_rps2,
+               controls, trajectories, headings)
+
+    def cycle(self, state, velocity, path, goal, goal_distance, costmap_distance,
+              costmap_origin, costmap_resolution, footprint, obstacles, obstacle_radii,
+              keep_samples: int = 8) -> CycleResult:
+        o = self.o
+        t0 = time.perf_counter()
+        eps = self.noise.take()
+        t_noise = time.perf_counter()
+        state = np.asarray(state, dtype=np.float64)
+        self._rollout(state, velocity, self.nominal, eps, self.controls, self.trajectories,
+                      self.headings)
+        t_roll = time.perf_counter()
+        data = CriticData(
+            state=state, velocity=np.asarray(velocity), trajectories=self.trajectories,
+            headings=self.headings, controls=self.controls, dt=o.model_dt_s, path=path, goal=goal,
+            goal_distance=goal_distance, costmap_distance=costmap_distance,
+            costmap_origin=costmap_origin, costmap_resolution=costmap_resolution,
+            half_length=footprint.half_length, half_width=footprint.half_width,
+            obstacles=obstacles, obstacle_radii=obstacle_radii,
+            costs=np.zeros(o.samples, dtype=np.float64), collision_cost=o.collision_cost)
+        critic_ms = {}
+        for critic in self.critics:
+            tc = time.perf_counter()
+            critic.score(data)
+            critic_ms[critic.name] = (time.perf_counter() - tc) * 1e3
+        t_crit = time.perf_counter()
+        costs = data.costs
+        if o.gamma > 0:
+            control_cost(costs, self.nominal, eps, o.gamma, 1.0 / o.v_std_mps**2, 1.0 / o.w_std_rps**2)
+        best = np.argpartition(costs, keep_samples)[:keep_samples]
+        best = best[np.argsort(costs[best])]
+        if data.fail_flag or costs.min() >= o.collision_cost:
+            self.noise.prefetch()
+            self.nominal[:] = 0.0
+            self.history[:] = 0.0
+            return CycleResult(0.0, 0.0, "all samples collide", np.zeros((o.steps, 3), np.float32),
+                               self.trajectories[best].copy(), costs[best].astype(np.float32),
+                               critic_ms, {})
+        nominal = weighted_controls(mppi_weights(costs, o.temperature), self.controls)
+        nominal = self._smooth(nominal)
+        nominal[:, 0] = np.clip(nominal[:, 0], o.v_min_mps, o.v_max_mps)
+        nominal[:, 1] = np.clip(nominal[:, 1], -o.w_max_rps, o.w_max_rps)
+        t_upd = time.perf_counter()
+        v, w = float(nominal[0, 0]), float(nominal[0, 1])
+        optimal = self._optimal_rollout(state, velocity, nominal)
+        samples = self.trajectories[best].copy()
+        self.history = np.vstack([self.history[1:], nominal[:1]])
+        self.nominal = np.vstack([nominal[1:], nominal[-1:]])  # warm start for the next cycle
+        self.noise.prefetch()
+        timing = {"noise": (t_noise - t0) * 1e3, "rollout": (t_roll - t_noise) * 1e3,
+                  "critics": (t_crit - t_roll) * 1e3, "update": (t_upd - t_crit) * 1e3}
+        return CycleResult(v, w, "ok", optimal, samples, costs[best].astype(np.float32),
+                           critic_ms, timing)
+
+    def _smooth(self, nominal: np.ndarray) -> np.ndarray:
+        """The 9-point quadratic Savitzky-Golay filter over [sent history, sequence, last value
+        repeated]; scipy's coefficients are Nav2's [−21, 14, 39, 54, 59, 54, 39, 14, −21]/231."""
+        half = SG_WINDOW // 2
+        seq = np.vstack([self.history, nominal, np.repeat(nominal[-1:], half, axis=0)])
+        out = np.empty_like(nominal, dtype=np.float32)
+        for j in range(2):
+            out[:, j] = np.convolve(seq[:, j], SG_COEFFS, mode="valid")[: len(nominal)]
+        return out
+
+    def _optimal_rollout(self, state, velocity, nominal) -> np.ndarray:
+        controls = np.zeros((1, self.o.steps, 2), dtype=np.float32)
+        traj = np.zeros((1, self.o.steps, 3), dtype=np.float32)
+        headings = np.zeros((1, self.o.steps, 2), dtype=np.float32)
+        self._rollout(state, velocity, nominal, np.zeros((1, self.o.steps, 2), np.float32),
+                      controls, traj, headings, kernel=rollout_serial)
+        return traj[0]

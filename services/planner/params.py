@@ -1,0 +1,143 @@
+"""Planner parameters: the ``planner`` section of config/params.yaml, with the paper's defaults.
+
+Table 1 of the paper: K = 2000 samples, T = 30 steps, dt = 0.05 s, λ = 0.1, w_dyn = 10. Critic
+weights from §2.3: PathAlign 3.0, PathFollow 5.0, PathAngle 4.0, PreferForward 7.0, static
+obstacles 20.0, goal terms active within 1.0 m, v ∈ [−0.1, 0.8] m/s, ω ∈ [−1.0, 1.0] rad/s,
+C_collision = 100000. Where the paper is silent the value is Nav2 MPPI's default (noted).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from dompi.config import param
+
+
+@dataclass(frozen=True)
+class OptimizerParams:
+    samples: int = param(2000, ge=1)                   # K
+    steps: int = param(30, ge=2)                       # T
+    model_dt_s: float = param(0.05, gt=0.0)            # Δt
+    temperature: float = param(0.1, gt=0.0)            # λ
+    gamma: float = param(0.015, ge=0.0)                # control-cost factor (Nav2)
+    v_std_mps: float = param(0.2, gt=0.0)              # σ_v (Nav2 vx_std)
+    w_std_rps: float = param(0.4, gt=0.0)              # σ_ω (Nav2 wz_std)
+    v_min_mps: float = param(-0.1)
+    v_max_mps: float = param(0.8, gt=0.0)
+    w_max_rps: float = param(1.0, gt=0.0)
+    accel_max_mps2: float = param(1.5, gt=0.0)         # the chassis' limits (sim.robot)
+    yaw_accel_max_rps2: float = param(3.0, gt=0.0)
+    collision_cost: float = param(100000.0, gt=0.0)    # C_collision
+
+
+@dataclass(frozen=True)
+class PathAlignParams:
+    enabled: bool = param(True)
+    weight: float = param(3.0, ge=0.0)
+    offset_from_furthest: int = param(20, ge=0)        # path points reached before it acts (Nav2)
+    trajectory_point_step: int = param(4, ge=1)        # score every n-th point (Nav2)
+
+
+@dataclass(frozen=True)
+class PathFollowParams:
+    enabled: bool = param(True)
+    weight: float = param(5.0, ge=0.0)
+    offset_from_furthest: int = param(6, ge=0)         # Nav2
+
+
+@dataclass(frozen=True)
+class PathAngleParams:
+    enabled: bool = param(True)
+    weight: float = param(4.0, ge=0.0)
+    offset_from_furthest: int = param(4, ge=0)         # Nav2
+    max_angle_to_furthest_rad: float = param(0.785, ge=0.0)
+
+
+@dataclass(frozen=True)
+class PreferForwardParams:
+    enabled: bool = param(True)
+    weight: float = param(7.0, ge=0.0)
+
+
+@dataclass(frozen=True)
+class GoalParams:
+    enabled: bool = param(True)
+    weight: float = param(5.0, ge=0.0)                 # Nav2
+    threshold_to_consider_m: float = param(1.0, gt=0.0)
+
+
+@dataclass(frozen=True)
+class GoalAngleParams:
+    enabled: bool = param(True)
+    weight: float = param(3.0, ge=0.0)                 # Nav2
+    threshold_to_consider_m: float = param(1.0, gt=0.0)
+
+
+@dataclass(frozen=True)
+class ObstaclesParams:
+    """The costmap critic: a huge cost on touching an obstacle, a critical cost inside the
+    collision margin, and a repulsion inside the inflation radius."""
+
+    enabled: bool = param(True)
+    critical_weight: float = param(20.0, ge=0.0)
+    repulsion_weight: float = param(1.5, ge=0.0)       # Nav2
+    collision_margin_m: float = param(0.10, ge=0.0)    # Nav2
+    inflation_radius_m: float = param(0.55, ge=0.0)
+
+
+@dataclass(frozen=True)
+class ConstraintParams:
+    enabled: bool = param(True)
+    weight: float = param(4.0, ge=0.0)                 # Nav2
+
+
+@dataclass(frozen=True)
+class DynamicObstaclesParams:
+    """The paper's DynamicObstaclesCritic, plus two switchable extensions measured in the bench."""
+
+    enabled: bool = param(True)
+    weight: float = param(10.0, ge=0.0)                # w_dyn
+    padding_m: float = param(0.10, ge=0.0)             # δ_padding
+    max_obstacles: int = param(16, ge=1)
+    max_range_m: float = param(8.0, gt=0.0)            # ignore tracks farther than this
+    confirmed_only: bool = param(True)
+    # Extension 1: grow R with the track's uncertainty, R(t) = r + δ + n_σ·σ(t), where σ(t)² is the
+    # position variance plus the velocity variance times the prediction time squared.
+    covariance_growth: bool = param(False)
+    covariance_sigmas: float = param(2.0, ge=0.0)
+    max_growth_m: float = param(0.5, ge=0.0)
+    # Extension 2: a soft cost inside a safety band beyond R, soft_weight × (band − gap)/band.
+    safety_band_m: float = param(0.0, ge=0.0)
+    soft_weight: float = param(20.0, ge=0.0)
+
+
+@dataclass(frozen=True)
+class CostmapParams:
+    size_m: float = param(8.0, gt=0.0)                 # rolling window side
+    resolution_m: float = param(0.05, gt=0.0)
+    use_static_map: bool = param(True)
+    clear_moving_tracks: bool = param(True)            # keep moving people out of the costmap
+    moving_speed_mps: float = param(0.2, ge=0.0)       # a track faster than this is "moving"
+    track_clear_margin_m: float = param(0.15, ge=0.0)
+
+
+@dataclass(frozen=True)
+class PathParams:
+    window_points: int = param(100, ge=2)              # path points handed to the critics
+    spacing_m: float = param(0.05, gt=0.0)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    optimizer: OptimizerParams = param(OptimizerParams())
+    path_align: PathAlignParams = param(PathAlignParams())
+    path_follow: PathFollowParams = param(PathFollowParams())
+    path_angle: PathAngleParams = param(PathAngleParams())
+    prefer_forward: PreferForwardParams = param(PreferForwardParams())
+    goal: GoalParams = param(GoalParams())
+    goal_angle: GoalAngleParams = param(GoalAngleParams())
+    obstacles: ObstaclesParams = param(ObstaclesParams())
+    constraint: ConstraintParams = param(ConstraintParams())
+    dynamic_obstacles: DynamicObstaclesParams = param(DynamicObstaclesParams())
+    costmap: CostmapParams = param(CostmapParams())
+    path: PathParams = param(PathParams())
