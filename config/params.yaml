@@ -39,3 +39,54 @@ sim:
     mount_x_m: 0.0
     mount_y_m: 0.0
     mount_yaw_rad: 0.0
+
+planner:
+  optimizer:                      # Table 1 of the paper, then Nav2 MPPI's defaults
+    samples: 2000                 # K
+    steps: 30                     # T
+    model_dt_s: 0.05              # Δt
+    temperature: 0.1              # λ
+    gamma: 0.005                  # control cost; Nav2's γ/λ (0.015/0.3) at λ = 0.1
+    v_std_mps: 0.2
+    w_std_rps: 0.4
+    v_min_mps: -0.1               # kinematic limits (§2.3)
+    v_max_mps: 0.8
+    w_max_rps: 1.0
+    accel_max_mps2: 1.5
+    yaw_accel_max_rps2: 3.0
+    collision_cost: 100000.0      # C_collision
+  path_align: {enabled: true, weight: 3.0, offset_from_furthest: 20, trajectory_point_step: 4}
+  path_follow: {enabled: true, weight: 5.0, offset_from_furthest: 6}
+  path_angle: {enabled: true, weight: 4.0, offset_from_furthest: 4, max_angle_to_furthest_rad: 0.785}
+  prefer_forward: {enabled: true, weight: 7.0}
+  goal: {enabled: true, weight: 5.0, threshold_to_consider_m: 1.0}
+  goal_angle: {enabled: true, weight: 3.0, threshold_to_consider_m: 1.0}
+  obstacles:                      # static safety from the costmap
+    enabled: true
+    critical_weight: 20.0
+    repulsion_weight: 1.5
+    collision_margin_m: 0.10
+    inflation_radius_m: 0.55
+  constraint: {enabled: true, weight: 4.0}
+  dynamic_obstacles:              # the paper's DynamicObstaclesCritic
+    enabled: true
+    weight: 10.0                  # w_dyn
+    padding_m: 0.10               # δ_padding: R_safe = r + δ
+    max_obstacles: 16
+    max_range_m: 8.0
+    confirmed_only: true
+    covariance_growth: false      # extension: R grows with the track's covariance
+    covariance_sigmas: 2.0
+    max_growth_m: 0.5
+    safety_band_m: 0.0            # extension: soft cost within this band beyond R (0 = off)
+    soft_weight: 20.0
+  costmap:
+    size_m: 8.0                   # rolling window, 160 × 160 cells at 0.05 m
+    resolution_m: 0.05
+    use_static_map: true
+    inf_is_valid: true
+    raytrace_range_m: 5.0
+    clear_moving_tracks: true     # do_mppi: people walking are the dynamic critic's
+    moving_speed_mps: 0.2
+    track_clear_margin_m: 0.15
+  path: {window_points: 100, spacing_m: 0.05}

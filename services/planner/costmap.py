@@ -1,7 +1,8 @@
 """The local costmap: a rolling window around the robot, built from scans, with an inflation field.
 
 Each scan marks the cells its returns fall in and clears the cells its beams cross (ray tracing);
-a beam with no return clears nothing (it may be a dropout). The static map, when known, is laid
+a beam with no return clears up to ``raytrace_range_m`` (Nav2's ``inf_is_valid``) and marks
+nothing. The static map, when known, is laid
 underneath. Instead of Nav2's inflated cost values the critics read a distance field: metres from
 each cell to the nearest lethal cell (scipy's Euclidean distance transform), which the obstacle
 critic turns into collision, critical and repulsion costs against the footprint.
@@ -83,10 +84,15 @@ class LocalCostmap:
         self._recenter(x, y)
         angles = scan.angle_min + scan.angle_increment * np.arange(len(scan.ranges)) + th
         r = scan.ranges.astype(np.float64)
-        valid = np.isfinite(r)
-        r = np.where(valid, r, 0.0)
+        hit = np.isfinite(r)
+        # A beam with no return clears its whole length up to raytrace_range_m (Nav2's
+        # inf_is_valid); without that, a person who walked away stays in front of a robot
+        # that looks into an open hall.
+        reach = self.p.raytrace_range_m if self.p.inf_is_valid else 0.0
+        r = np.where(hit, r, reach)
+        valid = hit | (reach > 0)
         hx, hy = x + r * np.cos(angles), y + r * np.sin(angles)
-        skip = np.zeros(len(r), dtype=np.bool_)
+        skip = ~hit
         if self.p.clear_moving_tracks and tracks:
             for t in tracks:
                 if t.confirmed and math.hypot(t.vx, t.vy) >= self.p.moving_speed_mps:

@@ -19,7 +19,7 @@ class OptimizerParams:
     steps: int = param(30, ge=2)                       # T
     model_dt_s: float = param(0.05, gt=0.0)            # Δt
     temperature: float = param(0.1, gt=0.0)            # λ
-    gamma: float = param(0.015, ge=0.0)                # control-cost factor (Nav2)
+    gamma: float = param(0.005, ge=0.0)                # control cost: Nav2's γ/λ = 0.015/0.3 at λ = 0.1
     v_std_mps: float = param(0.2, gt=0.0)              # σ_v (Nav2 vx_std)
     w_std_rps: float = param(0.4, gt=0.0)              # σ_ω (Nav2 wz_std)
     v_min_mps: float = param(-0.1)
@@ -116,6 +116,8 @@ class CostmapParams:
     size_m: float = param(8.0, gt=0.0)                 # rolling window side
     resolution_m: float = param(0.05, gt=0.0)
     use_static_map: bool = param(True)
+    inf_is_valid: bool = param(True)                  # a no-return beam clears its length
+    raytrace_range_m: float = param(5.0, gt=0.0)
     clear_moving_tracks: bool = param(True)            # keep moving people out of the costmap
     moving_speed_mps: float = param(0.2, ge=0.0)       # a track faster than this is "moving"
     track_clear_margin_m: float = param(0.15, ge=0.0)

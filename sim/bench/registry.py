@@ -19,14 +19,43 @@ PLANNERS = {
     "mppi": "services.planner.do_mppi:StandardMPPI",
 }
 
+# DO-MPPI with the extensions beyond the paper, switched on one at a time and together, so the
+# bench measures each against the paper's form. Values override the planner section.
+VARIANTS = {
+    "do_mppi_band": ("do_mppi", {"dynamic_obstacles": {"safety_band_m": 0.8}}),
+    "do_mppi_cov": ("do_mppi", {"dynamic_obstacles": {"covariance_growth": True}}),
+    "do_mppi_plus": ("do_mppi", {"dynamic_obstacles": {"safety_band_m": 0.8,
+                                                       "covariance_growth": True}}),
+}
+
+
+def _merge(base: dict, extra: dict) -> dict:
+    out = dict(base)
+    for key, value in extra.items():
+        out[key] = _merge(out.get(key) or {}, value) if isinstance(value, dict) else value
+    return out
+
 
 def make_planner(name: str):
+    base, overrides = VARIANTS.get(name, (name, None))
     try:
-        target = PLANNERS[name]
+        target = PLANNERS[base]
     except KeyError:
-        raise UserError(f"unknown planner {name!r} (known: {', '.join(sorted(PLANNERS))})") from None
+        known = ", ".join(sorted([*PLANNERS, *VARIANTS]))
+        raise UserError(f"unknown planner {name!r} (known: {known})") from None
     module, cls = target.split(":")
-    return getattr(importlib.import_module(module), cls)()
+    planner_cls = getattr(importlib.import_module(module), cls)
+    if overrides is None:
+        return planner_cls()
+    from dompi.config import load, parse_section
+
+    from services.planner.params import PlannerParams
+
+    cfg = load()
+    params = parse_section(PlannerParams, _merge(cfg.raw.get("planner") or {}, overrides), "planner")
+    planner = planner_cls(params)
+    planner.name = name
+    return planner
 
 
 class TruthTracks:

@@ -7,10 +7,12 @@ One cycle (§2.1 of the paper, with Nav2's practical parts):
 3. every enabled critic adds its cost S(τ_k) (critics/);
 4. the control cost γ/σ² · Σ_t u_t·δu_t per axis (Nav2);
 5. weights w_k = exp(−(S_k − min S)/λ) / Σ_j exp(−(S_j − min S)/λ);
-6. the update u* = Σ_k w_k v_k, which is u + Σ_k w_k δu_k where nothing was clipped;
+6. the paper's update u*_t = u_t + Σ_k w_k δu_k,t (with the raw noise: a sample clipped at the
+   speed limit still pulls the sequence towards it, so the robot does reach v_max);
 7. a Savitzky-Golay filter over the sequence, seeded with the last commands sent (scipy);
 8. the first control is the command; the sequence shifts one step (warm start).
-When every sample collides the cycle stops: a zero command, the reason, and a fresh sequence.
+When every sample runs into the costmap the cycle stops: a zero command, the reason, and a fresh
+sequence. When every sample meets a person it does not: it evades as well as it can.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from .critics import (ConstraintCritic, DynamicObstaclesCritic, GoalAngleCritic,
                       PreferForwardCritic)
 from .motion_model import rollout, rollout_serial
 from .noise import NoiseGenerator
-from .update import control_cost, weighted_controls
+from .update import control_cost, weighted_noise
 from .update import weights as _weights
 
 SG_WINDOW = 9   # Nav2's Savitzky-Golay window: 9 points, quadratic
@@ -125,19 +127,22 @@ class Optimizer:
             control_cost(costs, self.nominal, eps, o.gamma, 1.0 / o.v_std_mps**2, 1.0 / o.w_std_rps**2)
         best = np.argpartition(costs, keep_samples)[:keep_samples]
         best = best[np.argsort(costs[best])]
-        if data.fail_flag or costs.min() >= o.collision_cost:
+        if data.fail_flag:  # every sample runs into the costmap: stop, as Nav2 does
             self.noise.prefetch()
             self.nominal[:] = 0.0
             self.history[:] = 0.0
             return CycleResult(0.0, 0.0, "all samples collide", np.zeros((o.steps, 3), np.float32),
                                self.trajectories[best].copy(), costs[best].astype(np.float32),
                                critic_ms, {})
-        nominal = weighted_controls(mppi_weights(costs, o.temperature), self.controls)
+        nominal = self.nominal + weighted_noise(mppi_weights(costs, o.temperature), eps)
         nominal = self._smooth(nominal)
         nominal[:, 0] = np.clip(nominal[:, 0], o.v_min_mps, o.v_max_mps)
         nominal[:, 1] = np.clip(nominal[:, 1], -o.w_max_rps, o.w_max_rps)
         t_upd = time.perf_counter()
         v, w = float(nominal[0, 0]), float(nominal[0, 1])
+        # Every sample meeting a person is no reason to stop in their way: the weights still
+        # prefer the samples that meet them least and latest, which is the evasive manoeuvre.
+        status = "evading" if costs.min() >= o.collision_cost else "ok"
         optimal = self._optimal_rollout(state, velocity, nominal)
         samples = self.trajectories[best].copy()
         self.history = np.vstack([self.history[1:], nominal[:1]])
@@ -145,7 +150,7 @@ class Optimizer:
         self.noise.prefetch()
         timing = {"noise": (t_noise - t0) * 1e3, "rollout": (t_roll - t_noise) * 1e3,
                   "critics": (t_crit - t_roll) * 1e3, "update": (t_upd - t_crit) * 1e3}
-        return CycleResult(v, w, "ok", optimal, samples, costs[best].astype(np.float32),
+        return CycleResult(v, w, status, optimal, samples, costs[best].astype(np.float32),
                            critic_ms, timing)
 
     def _smooth(self, nominal: np.ndarray) -> np.ndarray:

@@ -1,7 +1,7 @@
 """The MPPI update in one compiled pass: control cost, weights, weighted average of the controls.
 
 S_k += γ · Σ_t Σ_j u_tj · δu_ktj / σ_j²  (Nav2's control cost),
-w_k = exp(−(S_k − min S)/λ) / Σ exp(...),  u*_t = Σ_k w_k · v_kt  (the applied controls).
+w_k = exp(−(S_k − min S)/λ) / Σ exp(...),  u*_t = u_t + Σ_k w_k · δu_kt  (the paper's update).
 """
 
 from __future__ import annotations
@@ -27,13 +27,14 @@ def weights(costs, temperature):
 
 
 @njit(parallel=True, cache=True)
-def weighted_controls(w, controls):
-    K, T = controls.shape[0], controls.shape[1]
+def weighted_noise(w, noise):
+    """Σ_k w_k · δu_k, T×2."""
+    K, T = noise.shape[0], noise.shape[1]
     out = np.zeros((T, 2), dtype=np.float64)
     for j in prange(T * 2):
         t, a = j // 2, j % 2
         s = 0.0
         for k in range(K):
-            s += w[k] * controls[k, t, a]
+            s += w[k] * noise[k, t, a]
         out[t, a] = s
     return out
