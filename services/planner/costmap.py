@@ -27,21 +27,23 @@ from .params import CostmapParams
 
 @njit(cache=True)
 def _raytrace(grid, x0, y0, res, sx, sy, hx, hy, valid, skip):
-    """Clear each beam's cells from the sensor (sx, sy) to its hit (hx, hy); mark the hit cell."""
+    """Clear each beam's cells from the sensor (sx, sy) to its end (hx, hy), then mark the hit
+    cells. Clearing first, as Nav2 does: a neighbouring beam must not erase a return of the same
+    scan that lies in a cell it passes."""
     n = grid.shape[0]
     for i in range(hx.shape[0]):
         if not valid[i]:
             continue
         dx, dy = hx[i] - sx, hy[i] - sy
-        length = math.sqrt(dx * dx + dy * dy)
-        steps = int(length / (0.5 * res))
+        steps = int(math.sqrt(dx * dx + dy * dy) / (0.5 * res))
         for s in range(steps):
             f = s / max(steps, 1)
             c = int(math.floor((sx + f * dx - x0) / res))
             r = int(math.floor((sy + f * dy - y0) / res))
             if 0 <= r < n and 0 <= c < n:
                 grid[r, c] = 0
-        if skip[i]:
+    for i in range(hx.shape[0]):
+        if not valid[i] or skip[i]:
             continue
         c = int(math.floor((hx[i] - x0) / res))
         r = int(math.floor((hy[i] - y0) / res))

@@ -125,7 +125,8 @@ class Optimizer:
         costs = data.costs
         if o.gamma > 0:
             control_cost(costs, self.nominal, eps, o.gamma, 1.0 / o.v_std_mps**2, 1.0 / o.w_std_rps**2)
-        best = np.argpartition(costs, keep_samples)[:keep_samples]
+        keep = min(keep_samples, len(costs))
+        best = np.argpartition(costs, keep - 1)[:keep] if keep < len(costs) else np.arange(keep)
         best = best[np.argsort(costs[best])]
         if data.fail_flag:  # every sample runs into the costmap: stop, as Nav2 does
             self.noise.prefetch()

@@ -1,7 +1,8 @@
 """Obstacles (static safety, critical weight 20.0, the paper): costs from the local costmap.
 
-Per trajectory point, the footprint's clearance is read from the costmap's distance field at 12
-points of the rectangle's outline (only when the centre is close enough for it to matter).
+Per trajectory point, the footprint's clearance is read from the costmap's distance field at 16
+points of the rectangle's outline (only when the centre is close enough for it to matter); an
+obstacle within the inscribed circle, which the outline could miss, is a collision too.
 Touching an obstacle costs C_collision once and ends that trajectory's scoring; a clearance
 under the collision margin costs critical_weight × (margin − clearance)/margin per step; inside
 the inflation radius, repulsion_weight × (radius − clearance) per step; both averaged over T.
@@ -18,7 +19,8 @@ from .base import Critic
 
 # The outline samples: corners and points along each side, in units of the half extents.
 _OUTLINE = np.array([[1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0],
-                     [0.5, 1], [-0.5, 1], [-0.5, -1], [0.5, -1]], dtype=np.float64)
+                     [0.5, 1], [-0.5, 1], [-0.5, -1], [0.5, -1],
+                     [1, 0.5], [1, -0.5], [-1, 0.5], [-1, -0.5]], dtype=np.float64)
 
 
 @njit(cache=True)
@@ -35,13 +37,18 @@ def _score(traj, headings, field, x0, y0, res, hl, hw, outline, margin, inflatio
            collision_cost, costs, collided):
     K, T = traj.shape[0], traj.shape[1]
     reach = math.hypot(hl, hw) + inflation + res
+    inscribed = min(hl, hw)
     for k in prange(K):
         s = 0.0
         hit = False
         for t in range(T):
             x, y = traj[k, t, 0], traj[k, t, 1]
-            if _lookup(field, x0, y0, res, x, y) > reach:
+            centre = _lookup(field, x0, y0, res, x, y)
+            if centre > reach:
                 continue
+            if centre - 0.5 * res <= inscribed:  # an obstacle inside the body, clear of its outline
+                hit = True
+                break
             c, sn = headings[k, t, 0], headings[k, t, 1]
             clearance = 1e9
             for i in range(outline.shape[0]):

@@ -1,0 +1,105 @@
+"""DO-MPPI in the lockstep simulator: free-path speed, yielding to a crossing person, and
+degenerate inputs that must not produce NaN or a crash."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from dompi.msgs import Goal, Scan, Track
+from dompi.planning import Footprint, Observation
+from services.planner.do_mppi import DoMPPI, StandardMPPI
+from sim import scenario
+from sim.bench.episode import run_episode, stream
+from sim.bench.registry import TruthTracks
+
+FREE = {"robot": {"start": [0, 0, 0], "goal": [10, 0]}, "world": {"bounds": [-2, -4, 13, 4]}}
+
+
+def crossing_at(speed: float) -> dict:
+    """crossing_walk, with the person crossing at ``speed``."""
+    import yaml
+
+    data = yaml.safe_load(open(scenario.SCENARIO_DIR / "crossing_walk.yaml"))
+    data["pedestrians"][0]["speed_mps"] = speed
+    return data
+
+
+def run(data: dict, planner, run_index: int = 0):
+    ep = scenario.parse(copy.deepcopy(data), "test.yaml").episode(0, stream(0, run_index, "scenario"))
+    return run_episode(ep, planner, TruthTracks(), run_index, 0)
+
+
+def test_free_path_of_10_m_at_close_to_top_speed():
+    r = run(FREE, DoMPPI())
+    assert r["success"], r["outcome"]
+    cruise = r["trajectory"][40:-40, 6]  # commanded v after the start, before the goal
+    assert cruise.mean() >= 0.75, f"cruised at {cruise.mean():.3f} m/s, want close to 0.8"
+    assert r["time_to_goal_s"] <= 14.5
+
+
+def test_do_mppi_yields_to_a_person_crossing_at_1_2_mps_where_mppi_does_worse():
+    data = crossing_at(1.2)
+    do, std = [], []
+    for i in range(4):
+        do.append(run(data, DoMPPI(), i))
+        std.append(run(data, StandardMPPI(), i))
+    do_hits = sum(r["collision"] for r in do)
+    std_hits = sum(r["collision"] for r in std)
+    summary = [(r["outcome"], round(r["min_ped_gap_m"], 2)) for r in do + std]
+    assert do_hits == 0, f"DO-MPPI collided: {summary}"
+    assert std_hits > do_hits, f"standard MPPI should do worse here: {summary}"
+    assert all(r["success"] for r in do), summary
+    # Where DO-MPPI changed course for the person, it did so within its 1.5 s horizon of them
+    # stepping out; an episode where the robot was past before they arrived needs no response.
+    responded = [r["response_time_s"] for r in do if r["response_time_s"] is not None]
+    assert len(responded) >= 2 and max(responded) <= 1.5, [r["response_time_s"] for r in do]
+
+
+def observation(**kw) -> Observation:
+    base = dict(t=1.0, pose=np.array([0.0, 0.0, 0.0]), velocity=np.array([0.0, 0.0]),
+                goal=Goal(x=5.0, y=0.0), path=np.zeros((0, 3)), footprint=Footprint())
+    base.update(kw)
+    return Observation(**base)
+
+
+def finite(cmd) -> bool:
+    return math.isfinite(cmd.v) and math.isfinite(cmd.w)
+
+
+@pytest.fixture
+def planner():
+    p = DoMPPI(background_noise=False)
+    p.reset(np.random.default_rng(0))
+    return p
+
+
+def test_an_obstacle_on_the_robot_gives_a_finite_command(planner):
+    on_me = Track(id=1, x=0.0, y=0.0, vx=0.0, vy=0.0, radius=0.3, confirmed=True,
+                  covariance=np.eye(4))
+    for _ in range(3):
+        cmd = planner.plan(observation(tracks=[on_me]))
+        assert finite(cmd) and abs(cmd.v) <= 0.8
+
+
+def test_empty_path_and_no_map_fall_back_to_a_straight_line(planner):
+    cmd = planner.plan(observation())
+    assert finite(cmd)
+    path = planner._window.path
+    assert np.allclose(path[0, :2], [0, 0]) and np.allclose(path[-1, :2], [5, 0])
+
+
+def test_goal_at_the_robot_is_reached_with_a_zero_command(planner):
+    cmd = planner.plan(observation(goal=Goal(x=0.0, y=0.0)))
+    assert (cmd.v, cmd.w) == (0.0, 0.0) and cmd.info["status"] == "goal reached"
+
+
+def test_all_samples_colliding_stop_and_say_so(planner):
+    ring = np.full(720, 0.2, np.float32)  # walls 0.2 m away all round: inside the footprint
+    scan = Scan(stamp=1.0, angle_min=-math.pi, angle_increment=2 * math.pi / 720, ranges=ring)
+    cmd = planner.plan(observation(scan=scan, scan_pose=np.zeros(3)))
+    assert (cmd.v, cmd.w) == (0.0, 0.0)
+    assert cmd.info["status"] == "all samples collide"
