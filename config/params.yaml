@@ -90,3 +90,11 @@ planner:
     moving_speed_mps: 0.2
     track_clear_margin_m: 0.15
   path: {window_points: 100, spacing_m: 0.05}
+  footprint: {length_m: 0.60, width_m: 0.50}
+  service:
+    variant: do_mppi              # or mppi (no dynamic critic)
+    rate_hz: 20.0                 # cmd_vel rate
+    odom_timeout_s: 0.2           # older inputs mean a zero command and the reason
+    tracks_timeout_s: 0.5
+    scan_timeout_s: 0.5
+    published_samples: 8

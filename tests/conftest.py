@@ -93,6 +93,7 @@ def spawn(router, tmp_path, request):
 
     start.robot = robot
     start.endpoint = router
+    start.workdir = tmp_path
     yield start
     for p in procs:
         p.close()

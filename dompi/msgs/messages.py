@@ -170,7 +170,7 @@ class LocalPlan(Message):
     frame_id: str = text("odom")
     trajectory: np.ndarray = array("<f4", (None, 3), **_POS)
     samples: np.ndarray = array("<f4", (None, None, 3), **_POS)
-    sample_costs: np.ndarray = array("<f4", (None,), lo=0.0, allow_inf=True)
+    sample_costs: np.ndarray = array("<f4", (None,), allow_inf=True)  # the control cost can be < 0
     predictions: np.ndarray = array("<f4", (None, None, 2), **_POS)
     status: str = text("ok")
     cycle_ms: float = f64(0.0, 0.0, 1e6)

@@ -130,6 +130,26 @@ class PathParams:
 
 
 @dataclass(frozen=True)
+class FootprintParams:
+    """The robot body the planner assumes (the sim's body is sim.robot)."""
+
+    length_m: float = param(0.60, gt=0.0)
+    width_m: float = param(0.50, gt=0.0)
+
+
+@dataclass(frozen=True)
+class ServiceParams:
+    """The planner service's loop and its input timeouts."""
+
+    variant: str = param("do_mppi", choices=("do_mppi", "mppi"))
+    rate_hz: float = param(20.0, gt=0.0)
+    odom_timeout_s: float = param(0.2, gt=0.0)
+    tracks_timeout_s: float = param(0.5, gt=0.0)
+    scan_timeout_s: float = param(0.5, gt=0.0)
+    published_samples: int = param(8, ge=0)           # sampled rollouts in local_plan
+
+
+@dataclass(frozen=True)
 class PlannerParams:
     optimizer: OptimizerParams = param(OptimizerParams())
     path_align: PathAlignParams = param(PathAlignParams())
@@ -143,3 +163,5 @@ class PlannerParams:
     dynamic_obstacles: DynamicObstaclesParams = param(DynamicObstaclesParams())
     costmap: CostmapParams = param(CostmapParams())
     path: PathParams = param(PathParams())
+    footprint: FootprintParams = param(FootprintParams())
+    service: ServiceParams = param(ServiceParams())

@@ -78,6 +78,39 @@ def idle() -> None:
     node.spin()
 
 
+def kinematic_base(odom_for_s: str = "1e9") -> None:
+    """A unicycle that follows cmd_vel, publishing odom at 50 Hz (for ``odom_for_s`` seconds),
+    and empty scans and tracks at 10 Hz: just enough world for a planner on the bus."""
+    from dompi.msgs import CmdVel, Odometry, Scan, Tracks
+
+    node = Node("kinematic_base")
+    state = {"x": 0.0, "y": 0.0, "th": 0.0, "v": 0.0, "w": 0.0, "t0": time.monotonic(),
+             "last": time.monotonic(), "n": 0}
+
+    def on_cmd(msg) -> None:
+        state["v"], state["w"] = msg.v, msg.w
+
+    def tick() -> None:
+        now = time.monotonic()
+        dt, state["last"] = now - state["last"], now
+        state["x"] += state["v"] * np.cos(state["th"]) * dt
+        state["y"] += state["v"] * np.sin(state["th"]) * dt
+        state["th"] += state["w"] * dt
+        if now - state["t0"] < float(odom_for_s):
+            node.publish("odom", Odometry(x=state["x"], y=state["y"], theta=state["th"],
+                                          v=state["v"], w=state["w"]))
+        state["n"] += 1
+        if state["n"] % 5 == 0:
+            node.publish("scan", Scan(ranges=np.full(800, np.inf, np.float32)))
+            node.publish("tracks", Tracks())
+            print(json.dumps({"x": state["x"], "y": state["y"], "v": state["v"]}), flush=True)
+
+    node.subscribe("cmd_vel", CmdVel, on_cmd)
+    node.timer(0.02, tick)
+    node.spin()
+
+
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
-    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle}[role](*args)
+    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
+     "kinematic_base": kinematic_base}[role](*args)

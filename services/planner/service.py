@@ -1,0 +1,181 @@
+"""``python -m services.planner``: DO-MPPI on the bus.
+
+Subscribes odom, scan, tracks and goal; every 1/rate_hz publishes cmd_vel, and local_plan (the
+chosen trajectory, a few samples, the predicted obstacles, the status); publishes plan when the
+reference path changes. Inputs older than their limits (odom 0.2 s, tracks and scan 0.5 s) give a
+zero command, and local_plan's status says which input and how old; so do "no goal" and "goal
+reached" (the event, logged once per goal). All the planning is in MPPIPlanner; this file only
+moves messages.
+"""
+
+from __future__ import annotations
+
+import argparse
+import bisect
+import math
+import sys
+import time
+from collections import deque
+
+import numpy as np
+
+from dompi import logs
+from dompi.config import load
+from dompi.errors import UserError
+from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, Tracks
+from dompi.node import Node
+from dompi.planning import Footprint, Observation
+
+from .do_mppi import MPPIPlanner
+from .params import PlannerParams
+
+
+class PoseHistory:
+    """Recent odometry, to know where the robot was when a scan was taken."""
+
+    def __init__(self, seconds: float = 2.0):
+        self.seconds = seconds
+        self.stamps: deque[float] = deque()
+        self.poses: deque[tuple] = deque()
+
+    def add(self, stamp: float, pose: tuple) -> None:
+        if self.stamps and stamp <= self.stamps[-1]:
+            return
+        self.stamps.append(stamp)
+        self.poses.append(pose)
+        while self.stamps and self.stamps[0] < stamp - self.seconds:
+            self.stamps.popleft()
+            self.poses.popleft()
+
+    def at(self, stamp: float):
+        """The pose at ``stamp``, interpolated; the nearest end outside the history."""
+        if not self.stamps:
+            return None
+        stamps = list(self.stamps)
+        i = bisect.bisect_left(stamps, stamp)
+        if i == 0:
+            return np.array(self.poses[0])
+        if i >= len(stamps):
+            return np.array(self.poses[-1])
+        t0, t1 = stamps[i - 1], stamps[i]
+        a, b = np.array(self.poses[i - 1]), np.array(self.poses[i])
+        f = (stamp - t0) / (t1 - t0)
+        dth = math.remainder(b[2] - a[2], math.tau)
+        return np.array([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * dth])
+
+
+class PlannerService:
+    def __init__(self, node: Node, params: PlannerParams, footprint: Footprint):
+        self.node = node
+        self.p = params.service
+        self.planner = MPPIPlanner(params, dynamic=self.p.variant == "do_mppi", name=self.p.variant)
+        self.planner.reset(np.random.default_rng())
+        self.footprint = footprint
+        self.odom: Odometry | None = None
+        self.scan: Scan | None = None
+        self.tracks: Tracks | None = None
+        self.goal: Goal | None = None
+        self.history = PoseHistory()
+        self.published_path = None
+        self.reached_logged = False
+        node.subscribe("odom", Odometry, self.on_odom)
+        node.subscribe("scan", Scan, self.on_scan, depth=2)
+        node.subscribe("tracks", Tracks, self.on_tracks, depth=2)
+        node.subscribe("goal", Goal, self.on_goal, depth=4)
+        node.timer(1.0 / self.p.rate_hz, self.step)
+
+    def on_odom(self, msg: Odometry) -> None:
+        self.odom = msg
+        self.history.add(msg.stamp, (msg.x, msg.y, msg.theta))
+
+    def on_scan(self, msg: Scan) -> None:
+        self.scan = msg
+
+    def on_tracks(self, msg: Tracks) -> None:
+        self.tracks = msg
+
+    def on_goal(self, msg: Goal) -> None:
+        self.goal = msg
+        self.reached_logged = False
+        self.planner.reset(np.random.default_rng())
+        self.node.log.info("new goal: x %.2f m, y %.2f m", msg.x, msg.y)
+
+    def stale_reason(self, now: float) -> str | None:
+        if self.goal is None:
+            return "idle: no goal"
+        checks = [("odom", self.odom, self.p.odom_timeout_s), ("scan", self.scan, self.p.scan_timeout_s)]
+        if self.planner.dynamic:
+            checks.append(("tracks", self.tracks, self.p.tracks_timeout_s))
+        for name, msg, limit in checks:
+            if msg is None:
+                return f"waiting for {name}"
+            age = now - msg.stamp
+            if age > limit:
+                return f"stale {name}: {age:.2f} s old (limit {limit:g} s)"
+        return None
+
+    def step(self) -> None:
+        t0 = time.perf_counter()
+        now = time.time()
+        reason = self.stale_reason(now)
+        if reason is not None:
+            self.publish(0.0, 0.0, reason, t0)
+            return
+        o = self.odom
+        scan_pose = self.history.at(self.scan.stamp)
+        obs = Observation(
+            t=now, pose=np.array([o.x, o.y, o.theta]), velocity=np.array([o.v, o.w]),
+            goal=self.goal, path=np.zeros((0, 3)), footprint=self.footprint, scan=self.scan,
+            scan_pose=scan_pose, tracks=list(self.tracks.tracks) if self.tracks else [])
+        cmd = self.planner.plan(obs)
+        status = cmd.info.get("status", "ok")
+        if status == "goal reached":
+            if not self.reached_logged:
+                self.node.log.info("goal reached at x %.2f m, y %.2f m", o.x, o.y)
+                self.reached_logged = True
+        self.publish(cmd.v, cmd.w, status, t0)
+        window = self.planner._window
+        if window is not None and window.path is not self.published_path:
+            self.published_path = window.path
+            self.node.publish("plan", Path(poses=window.path.astype(np.float64)))
+
+    def publish(self, v: float, w: float, status: str, t0: float) -> None:
+        self.node.publish("cmd_vel", CmdVel(v=v, w=w))
+        last = self.planner.last if status not in ("idle: no goal",) and not status.startswith(
+            ("stale", "waiting", "goal reached")) else None
+        n = self.p.published_samples
+        steps = self.planner.params.optimizer.steps
+        self.node.publish("local_plan", LocalPlan(
+            trajectory=last.optimal if last is not None else np.zeros((0, 3), np.float32),
+            samples=last.samples[:n] if last is not None else np.zeros((0, steps, 3), np.float32),
+            sample_costs=last.sample_costs[:n] if last is not None
+            else np.zeros(0, np.float32),
+            predictions=last.predictions if last is not None else np.zeros((0, steps, 2), np.float32),
+            status=status[:256], cycle_ms=(time.perf_counter() - t0) * 1e3))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m services.planner",
+                                     description="DO-MPPI local planner on the dompi bus.")
+    parser.add_argument("--variant", choices=["do_mppi", "mppi"],
+                        help="override planner.service.variant")
+    args = parser.parse_args(argv)
+    log = logs.setup("planner")
+    try:
+        cfg = load()
+        params = cfg.section("planner", PlannerParams)
+    except UserError as exc:
+        log.error("%s", exc)
+        return 2
+    if args.variant:
+        import dataclasses
+
+        params = dataclasses.replace(params, service=dataclasses.replace(params.service, variant=args.variant))
+    node = Node("planner", cfg)
+    PlannerService(node, params, Footprint(params.footprint.length_m, params.footprint.width_m))
+    node.spin()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

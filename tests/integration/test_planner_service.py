@@ -1,0 +1,80 @@
+"""The planner service as a real process on the bus, driving a kinematic base to a goal."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+from dompi.config import load
+from dompi.msgs import LocalPlan
+from dompi.node import Node
+
+
+def poses(proc) -> list[dict]:
+    return [json.loads(line) for line in proc.stdout().splitlines() if line.startswith("{")]
+
+
+def watch_status(spawn):
+    """A node in the test process that keeps the planner's latest local_plan status."""
+    seen = []
+    node = Node("watch", load(), robot=spawn.robot, router=spawn.endpoint)
+    node.subscribe("local_plan", LocalPlan, lambda m: seen.append(m.status))
+    node.start()
+    return node, seen
+
+
+def wait_until(predicate, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return predicate()
+
+
+def planner(spawn):
+    import subprocess
+
+    from conftest import Proc, bus_env
+
+    argv = [sys.executable, "-m", "services.planner"]
+    return Proc(argv, bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "planner")
+
+
+def test_planner_drives_to_a_goal_and_reports_it(spawn):
+    watcher, seen = watch_status(spawn)
+    base = spawn("kinematic_base")
+    plan = planner(spawn)
+    try:
+        assert wait_until(lambda: "idle: no goal" in seen, 30), plan.stderr()
+        goal = spawn("goal", "2.0", "0.0", cli=True)
+        assert goal.popen.wait(20) == 0, goal.stderr()
+        assert wait_until(lambda: "goal reached" in seen, 20), (seen[-5:], plan.stderr())
+        final = poses(base)[-1]
+        assert abs(final["x"] - 2.0) < 0.3 and abs(final["y"]) < 0.3, final
+        assert max(p["v"] for p in poses(base)) > 0.5, "the planner never drove"
+        time.sleep(0.3)
+        assert abs(poses(base)[-1]["v"]) < 1e-6, "after the goal the command is zero"
+        assert "goal reached at" in plan.stderr()
+        assert plan.terminate_timed() < 2.0
+        assert "Traceback" not in plan.stderr()
+    finally:
+        plan.close()
+        watcher.close()
+
+
+def test_stale_odometry_gives_a_zero_command_and_the_reason(spawn):
+    watcher, seen = watch_status(spawn)
+    base = spawn("kinematic_base", "4.0")  # odometry stops after 4 s
+    plan = planner(spawn)
+    try:
+        assert wait_until(lambda: "idle: no goal" in seen, 30), plan.stderr()
+        goal = spawn("goal", "20.0", "0.0", cli=True)
+        assert goal.popen.wait(20) == 0
+        assert wait_until(lambda: any(s.startswith("stale odom") for s in seen), 20), seen[-5:]
+        time.sleep(0.3)
+        assert abs(poses(base)[-1]["v"]) < 1e-6, "stale odometry must stop the robot"
+    finally:
+        plan.close()
+        watcher.close()
