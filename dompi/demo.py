@@ -1,9 +1,13 @@
 """``dompi demo``: the most complete end-to-end path dompi has today, run and recorded.
 
-What it shows, plainly: a real zenoh router process and two more processes exchanging real dompi
-messages through it (scan-sized and CmdVel), with the one-hop latency measured and written to a
-Rerun recording. The simulated robot stack (sim, lidar, tracker, planner, base bridge) is not built
-yet; when it is, ``make demo`` runs ``dompi up --sim`` instead.
+What it shows, plainly:
+1. the bus: a real zenoh router process and two more processes exchanging dompi messages through
+   it, with the one-hop latency measured;
+2. the planner: DO-MPPI driving the simulated robot through the paper's crossing experiment
+   (``crossing_walk``) in the lockstep simulator, with ground-truth tracks of the people the
+   lidar sees, against the same episode without the person (the response time).
+Both go into one Rerun recording. The distributed stack (sim, lidar, tracker, planner and base
+bridge as processes on the bus) is not built yet; when it is, ``make demo`` runs ``dompi up --sim``.
 """
 
 from __future__ import annotations
@@ -15,11 +19,9 @@ import numpy as np
 from .bench.bus import KINDS, format_table, run_bench
 
 
-def record(result: dict, path: str) -> None:
+def record_bus(result: dict) -> None:
     import rerun as rr
 
-    rr.init("dompi_demo", spawn=False)
-    rr.save(path)
     rr.log("bus/summary", rr.TextDocument(
         "One hop through a zenoh router between two processes.\n\n" + format_table(result),
         media_type=rr.MediaType.MARKDOWN), static=True)
@@ -32,19 +34,48 @@ def record(result: dict, path: str) -> None:
             indexes=[rr.TimeColumn("message", sequence=np.arange(lat.size))],
             columns=rr.Scalars.columns(scalars=lat),
         )
-    rr.disconnect()
+
+
+def run_crossing(record: bool, seed: int = 0) -> dict:
+    from sim import scenario
+    from sim.bench.episode import run_episode, stream
+    from sim.bench.registry import TruthTracks, make_planner
+    from sim.bench.rerun_view import EpisodeRecorder
+
+    episode = scenario.load("crossing_walk").episode(seed, stream(seed, 0, "scenario"))
+    observer = EpisodeRecorder(episode) if record else None
+    return run_episode(episode, make_planner("do_mppi"), TruthTracks(), 0, seed, observer=observer)
 
 
 def run(args) -> int:
-    print("dompi demo: a zenoh router and two processes exchanging dompi messages through it.\n"
-          "The simulated robot stack is not built yet; this shows the runtime it will run on.",
-          file=sys.stderr)
+    print("dompi demo: (1) a zenoh router and two processes exchanging dompi messages through it;\n"
+          "(2) DO-MPPI driving the simulated robot through the paper's crossing experiment in the\n"
+          "lockstep simulator. The distributed robot stack is not built yet.", file=sys.stderr)
+    if args.rerun:
+        import rerun as rr
+
+        rr.init("dompi_demo", spawn=False)
+        rr.save(args.rerun)
     result = run_bench(count=args.count, rate_hz=500.0, warmup=100,
                        log=lambda s: print(s, file=sys.stderr))
     print(format_table(result))
-    if args.rerun:
-        record(result, args.rerun)
-        print(f"Rerun recording: {args.rerun} (open with `rerun {args.rerun}`)")
     lost = sum(result[k]["lost"] for k in KINDS)
-    print("result: " + ("every message arrived" if lost == 0 else f"{lost} messages lost"))
-    return 0 if lost == 0 else 1
+    print("bus: " + ("every message arrived" if lost == 0 else f"{lost} messages lost"))
+    if args.rerun:
+        record_bus(result)
+    ep = run_crossing(record=bool(args.rerun))
+    gap = ep["min_ped_gap_m"]
+    response = ep["response_time_s"]
+    print(f"crossing_walk with do_mppi: {ep['outcome']} in {ep['sim_time_s']:.2f} s, "
+          f"closest approach {gap:.2f} m edge to edge, "
+          + (f"response {response:.2f} s after first sight" if response is not None
+             else "no change of course was needed"))
+    if args.rerun:
+        import rerun as rr
+
+        rr.disconnect()
+        print(f"Rerun recording: {args.rerun} (open with `rerun {args.rerun}`)")
+    ok = lost == 0 and ep["success"]
+    print("result: " + ("the bus delivered everything and the robot reached B safely" if ok
+                        else "something failed (see above)"))
+    return 0 if ok else 1

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
 
@@ -47,6 +48,7 @@ class MPPIPlanner:
         self._path_source = None
         self._window: PathWindow | None = None
         self.last = None  # the last CycleResult, for LocalPlan messages
+        self.last_cycle_ms = float("nan")
 
     def reset(self, rng: np.random.Generator) -> None:
         self.optimizer.reset(rng, background_noise=self.background_noise)
@@ -69,6 +71,12 @@ class MPPIPlanner:
         return straight_line(obs.pose, (obs.goal.x, obs.goal.y), self.params.path.spacing_m)
 
     def plan(self, obs: Observation) -> Command:
+        t0 = time.perf_counter()
+        cmd = self._plan(obs)
+        self.last_cycle_ms = (time.perf_counter() - t0) * 1e3
+        return cmd
+
+    def _plan(self, obs: Observation) -> Command:
         x, y, th = (float(v) for v in obs.pose)
         goal_distance = math.hypot(obs.goal.x - x, obs.goal.y - y)
         heading_ok = obs.goal.theta is None or abs(math.remainder(th - obs.goal.theta, math.tau)) \

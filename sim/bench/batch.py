@@ -64,13 +64,22 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
             bar.update(1)
     else:
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                                 initargs=(threads,)) as pool:
             futures = {pool.submit(run_one, t): t for t in tasks}
             for f in as_completed(futures):
                 results[futures[f][:3]] = f.result()
                 bar.update(1)
     bar.close()
     return [results[t[:3]] for t in tasks]
+
+
+def _init_worker(threads: int) -> None:
+    """Share the cores between workers: each planner's compiled kernels get their part."""
+    import numba
+
+    numba.set_num_threads(threads)
 
 
 def _progress(total: int, enabled: bool):

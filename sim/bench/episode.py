@@ -109,9 +109,10 @@ class _Run:
 
 
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
-                cfg: EpisodeConfig | None = None, record: bool = True) -> dict:
+                cfg: EpisodeConfig | None = None, record: bool = True, observer=None) -> dict:
     """Run one episode to success, collision or timeout; returns its metrics (see metrics.py).
-    ``record`` keeps the pedestrians' positions at every step, for plots."""
+    ``record`` keeps the pedestrians' positions at every step, for plots; ``observer(world,
+    scan, tracks, planner, cmd)``, if given, sees every step before the world advances."""
     cfg = cfg or EpisodeConfig()
     wall0 = time.perf_counter()
     fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
@@ -156,6 +157,8 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
             else:
                 branch.advance(cf)
         rec.step(world, cmd)
+        if observer is not None:
+            observer(world, main.scan, main.current_tracks, planner, cmd)
         main.advance(cmd)
         rec.after_step(world)
         if world.collided:
