@@ -109,6 +109,21 @@ class LocalCostmap:
             self.distance = np.full((self.n, self.n), np.float32(self.p.size_m), dtype=np.float32)
 
     def _static_window(self, static_map: OccupancyGrid) -> np.ndarray:
+        """The static map's cells under the window: a slice when the grids line up (same
+        resolution, origins a whole number of cells apart), else sampled at cell centres."""
+        col0 = (self.origin[0] - static_map.origin_x) / self.res
+        row0 = (self.origin[1] - static_map.origin_y) / self.res
+        aligned = (math.isclose(static_map.resolution, self.res)
+                   and abs(col0 - round(col0)) < 1e-6 and abs(row0 - round(row0)) < 1e-6)
+        if aligned:
+            out = np.zeros((self.n, self.n), dtype=bool)
+            r0, c0 = int(round(row0)), int(round(col0))
+            rows, cols = static_map.data.shape
+            rs, cs = max(r0, 0), max(c0, 0)
+            re, ce = min(r0 + self.n, rows), min(c0 + self.n, cols)
+            if rs < re and cs < ce:
+                out[rs - r0:re - r0, cs - c0:ce - c0] = static_map.data[rs:re, cs:ce] >= OCCUPIED
+            return out
         xs = self.origin[0] + (np.arange(self.n) + 0.5) * self.res
         ys = self.origin[1] + (np.arange(self.n) + 0.5) * self.res
         gx, gy = np.meshgrid(xs, ys)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from dompi.grid import OCCUPIED, OccupancyGrid
 from dompi.msgs import Scan, Track
@@ -77,9 +78,10 @@ def test_marks_stay_put_in_the_world_when_the_window_rolls():
     assert cost_at(cm, 0.01, 1.01) == 0.0
 
 
-def test_static_map_lies_underneath():
-    grid = OccupancyGrid(-5.0, -5.0, 0.05, np.zeros((200, 200), np.uint8))
-    grid.data[100:, 140:142] = OCCUPIED  # a wall at x = 2 m for y >= 0
+@pytest.mark.parametrize("origin", [-5.0, -5.013])  # aligned with the window (a slice), and not
+def test_static_map_lies_underneath(origin):
+    grid = OccupancyGrid(origin, origin, 0.05, np.zeros((200, 200), np.uint8))
+    grid.data[100:, 140:142] = OCCUPIED  # a wall at x ≈ 2 m for y >= 0
     cm = LocalCostmap()
     cm.update(scan_with({}), (0.0, 0.0, 0.0), static_map=grid)
     assert cost_at(cm, 2.01, 1.0) == 0.0

@@ -1,8 +1,10 @@
 """Obstacles (static safety, critical weight 20.0, the paper): costs from the local costmap.
 
-Per trajectory point, the footprint's clearance is read from the costmap's distance field at 16
-points of the rectangle's outline (only when the centre is close enough for it to matter); an
-obstacle within the inscribed circle, which the outline could miss, is a collision too.
+Per trajectory point the costmap's distance field at the centre decides: beyond the circumscribed
+radius plus the inflation radius nothing is owed; within the collision margin of the circumscribed
+radius the exact clearance of the rectangle is read at 16 points of its outline; in between, the
+centre distance minus the circumscribed radius is used (a lower bound, like Nav2's circumscribed
+cost). An obstacle within the inscribed circle, which the outline could miss, is a collision.
 Touching an obstacle costs C_collision once and ends that trajectory's scoring; a clearance
 under the collision margin costs critical_weight × (margin − clearance)/margin per step; inside
 the inflation radius, repulsion_weight × (radius − clearance) per step; both averaged over T.
@@ -36,7 +38,8 @@ def _lookup(field, x0, y0, res, x, y):
 def _score(traj, headings, field, x0, y0, res, hl, hw, outline, margin, inflation, w_crit, w_rep,
            collision_cost, costs, collided):
     K, T = traj.shape[0], traj.shape[1]
-    reach = math.hypot(hl, hw) + inflation + res
+    circ = math.hypot(hl, hw)
+    reach = circ + inflation + res
     inscribed = min(hl, hw)
     for k in prange(K):
         s = 0.0
@@ -49,12 +52,16 @@ def _score(traj, headings, field, x0, y0, res, hl, hw, outline, margin, inflatio
             if centre - 0.5 * res <= inscribed:  # an obstacle inside the body, clear of its outline
                 hit = True
                 break
-            c, sn = headings[k, t, 0], headings[k, t, 1]
-            clearance = 1e9
-            for i in range(outline.shape[0]):
-                lx, ly = outline[i, 0] * hl, outline[i, 1] * hw
-                d = _lookup(field, x0, y0, res, x + c * lx - sn * ly, y + sn * lx + c * ly)
-                clearance = min(clearance, d - 0.5 * res)
+            if centre < circ + margin + res:
+                # possibly touching: the exact clearance of the rectangle, from its outline
+                c, sn = headings[k, t, 0], headings[k, t, 1]
+                clearance = 1e9
+                for i in range(outline.shape[0]):
+                    lx, ly = outline[i, 0] * hl, outline[i, 1] * hw
+                    d = _lookup(field, x0, y0, res, x + c * lx - sn * ly, y + sn * lx + c * ly)
+                    clearance = min(clearance, d - 0.5 * res)
+            else:
+                clearance = centre - 0.5 * res - circ  # a lower bound, as Nav2's circumscribed cost
             if clearance <= 0.0:
                 hit = True
                 break
