@@ -98,3 +98,34 @@ planner:
     tracks_timeout_s: 0.5
     scan_timeout_s: 0.5
     published_samples: 8
+
+tracker:
+  segmentation:
+    gap_base_m: 0.10              # breakpoint when neighbours are farther than base + factor × range
+    gap_range_factor: 0.03
+    min_points: 3
+    max_missing: 2                # dropped beams tolerated inside a segment
+    max_range_m: 10.0
+  static_rejection:
+    map_margin_m: 0.15            # returns this close to the static map are the map
+    max_extent_m: 1.2             # longer segments are walls
+    line_residual_m: 0.015        # long and this straight: a wall
+    line_min_length_m: 0.5
+  circle:
+    min_radius_m: 0.10
+    max_radius_m: 0.60
+    prior_radius_m: 0.30
+    min_arc_points: 6
+  filter:                         # constant-velocity Kalman filter (filterpy)
+    accel_std_mps2: 1.0           # white-noise acceleration
+    measurement_std_m: 0.04
+    occluded_std_m: 0.3           # extra R while part of the body is hidden
+    initial_velocity_std_mps: 1.5
+    gate_chi2: 13.8               # 99.9 % for 2 dof
+    max_gate_m: 1.2
+  lifecycle:
+    confirm_hits: 3               # M of
+    confirm_window: 5             # N scans
+    max_coast_s: 1.0
+    moving_speed_mps: 0.15
+    duplicate_distance_m: 0.35

@@ -378,6 +378,10 @@ class Node:
             except zenoh.ZError as exc:
                 self._throttle.warning("stats", f"could not answer a stats query: {_short(exc)}")
 
+    def warn_throttled(self, cause: str, message: str) -> None:
+        """A warning logged at most once per log_throttle_s for each cause."""
+        self._throttle.warning(cause, message)
+
     # ------------------------------------------------------------------ introspection
 
     def counters(self) -> dict:

@@ -147,9 +147,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, default=50, help="episodes per scenario and planner")
     p.add_argument("--seed", type=int, default=0, help="batch seed; same seed, same numbers")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
-    p.add_argument("--tracks", default="truth", choices=["truth", "none"],
+    p.add_argument("--tracks", default="truth", choices=["truth", "tracker", "none"],
                    help="what the planners get as tracks: ground truth of the pedestrians the "
-                        "scan sees, or nothing")
+                        "scan sees, the tracker's output on the simulated scan, or nothing")
     p.add_argument("--json", metavar="FILE", help="write the aggregate and every episode here")
     p.add_argument("--plot", metavar="FILE.png",
                    help="write the Fig. 3-style figure here, and FILE_trajectories.png")
@@ -166,6 +166,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cycles", type=int, default=300)
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("services.planner.bench", absolute=True))
+
+    p = bsub.add_parser("tracker", help="the tracker against simulated ground truth",
+                        description="Run the tracker on the simulator's scans of each scenario "
+                                    "and report position RMSE, velocity RMSE 0.5 s and 1.0 s after "
+                                    "first sight, ID switches, false confirmed tracks per minute, "
+                                    "time to confirm and ms per scan.")
+    p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE")
+    p.add_argument("--runs", type=int, default=10)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", metavar="FILE", help="write the results here")
+    p.set_defaults(func=_call("services.tracker.bench", absolute=True))
 
     p = bsub.add_parser("sim", help="speed of the simulator and of the harness",
                         description="Time one world step with 5 pedestrians and an 800-beam scan, "

@@ -11,11 +11,8 @@ moves messages.
 from __future__ import annotations
 
 import argparse
-import bisect
-import math
 import sys
 import time
-from collections import deque
 
 import numpy as np
 
@@ -25,43 +22,10 @@ from dompi.errors import UserError
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, Tracks
 from dompi.node import Node
 from dompi.planning import Footprint, Observation
+from dompi.pose_history import PoseHistory
 
 from .do_mppi import MPPIPlanner
 from .params import PlannerParams
-
-
-class PoseHistory:
-    """Recent odometry, to know where the robot was when a scan was taken."""
-
-    def __init__(self, seconds: float = 2.0):
-        self.seconds = seconds
-        self.stamps: deque[float] = deque()
-        self.poses: deque[tuple] = deque()
-
-    def add(self, stamp: float, pose: tuple) -> None:
-        if self.stamps and stamp <= self.stamps[-1]:
-            return
-        self.stamps.append(stamp)
-        self.poses.append(pose)
-        while self.stamps and self.stamps[0] < stamp - self.seconds:
-            self.stamps.popleft()
-            self.poses.popleft()
-
-    def at(self, stamp: float):
-        """The pose at ``stamp``, interpolated; the nearest end outside the history."""
-        if not self.stamps:
-            return None
-        stamps = list(self.stamps)
-        i = bisect.bisect_left(stamps, stamp)
-        if i == 0:
-            return np.array(self.poses[0])
-        if i >= len(stamps):
-            return np.array(self.poses[-1])
-        t0, t1 = stamps[i - 1], stamps[i]
-        a, b = np.array(self.poses[i - 1]), np.array(self.poses[i])
-        f = (stamp - t0) / (t1 - t0)
-        dth = math.remainder(b[2] - a[2], math.tau)
-        return np.array([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * dth])
 
 
 class PlannerService:

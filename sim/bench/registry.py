@@ -82,7 +82,23 @@ class NoTracks:
         return []
 
 
-TRACK_SOURCES = {"truth": TruthTracks, "none": NoTracks}
+class TrackerTracks:
+    """The real tracker (services/tracker) on the simulated scan, with the episode's static map."""
+
+    name = "tracker"
+
+    def __init__(self):
+        self._tracker = None
+
+    def update(self, scan, hit_codes, world) -> list[Track]:
+        if self._tracker is None:
+            from services.tracker.tracker import Tracker
+
+            self._tracker = Tracker(static_map=world.static.occupancy_grid(0.05))
+        return self._tracker.update(scan, world.robot.pose, scan.stamp)
+
+
+TRACK_SOURCES = {"truth": TruthTracks, "none": NoTracks, "tracker": TrackerTracks}
 
 
 def make_tracks(name: str):

@@ -110,7 +110,33 @@ def kinematic_base(odom_for_s: str = "1e9") -> None:
     node.spin()
 
 
+def walker_scans() -> None:
+    """A robot standing at the origin (odom at 50 Hz) watching a person walk by at 1 m/s."""
+    from dompi.msgs import Odometry, Scan
+
+    node = Node("walker_scans")
+    angles = -np.pi + 2 * np.pi / 800 * np.arange(800)
+    dx, dy = np.cos(angles), np.sin(angles)
+    state = {"n": 0, "t0": time.time()}
+
+    def tick() -> None:
+        node.publish("odom", Odometry())
+        state["n"] += 1
+        if state["n"] % 5:
+            return
+        t = time.time() - state["t0"]
+        cx, cy, r = 4.0, -2.0 + 1.0 * (t % 4.0), 0.3
+        b = dx * cx + dy * cy
+        disc = b * b - (cx * cx + cy * cy - r * r)
+        rng = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
+        rng = np.where(rng > 0, rng, np.inf).astype(np.float32)
+        node.publish("scan", Scan(stamp=time.time(), ranges=rng))
+
+    node.timer(0.02, tick)
+    node.spin()
+
+
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
     {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
-     "kinematic_base": kinematic_base}[role](*args)
+     "kinematic_base": kinematic_base, "walker_scans": walker_scans}[role](*args)

@@ -1,0 +1,1 @@
+"""The tracker service: scans to Kalman-filtered obstacle tracks with ids, velocities, covariances."""

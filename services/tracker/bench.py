@@ -1,0 +1,186 @@
+"""``dompi bench tracker``: the tracker on simulated scans, scored against ground truth.
+
+The robot drives the scenario's route with pure pursuit, standing still while anybody is within
+0.5 m (people still walk into it; collisions do not stop the run: the tracker is under test), for
+the scenario's timeout; the tracker gets each
+800-beam scan with its noise and dropouts, and the episode's static map. Per scan, the confirmed
+tracks are matched to the true pedestrians (Hungarian on distance, within 1 m).
+
+Reported: position RMSE of matched tracks; velocity RMSE 0.5 s and 1.0 s after each person's
+first sight (a person without a confirmed track then counts as a miss); ID switches (a person's
+matched track id changing); false confirmed tracks per minute (confirmed ids never matched to a
+person, and those within 0.5 m of a static obstacle, i.e. on walls); time to confirm (first sight
+to the first matched confirmed track); ms per scan.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from dompi.msgs import Goal
+from dompi.planning import Footprint, Observation
+from services.planner.baselines.pure_pursuit import PurePursuit
+from sim.bench.episode import stream
+from sim.lidar import LidarModel
+from sim.pedestrians import Crowd
+from sim.robot import DiffDriveRobot, RobotParams
+from sim.scenario import load as load_scenario
+from sim.world import World
+
+from .tracker import Tracker
+
+MATCH_M = 1.0
+WALL_M = 0.5
+
+
+def _warm_up() -> None:
+    """Load or compile the tracker's kernels before anything is timed."""
+    from .circle_fit import fit_circle
+    from .params import CircleParams
+
+    a = np.linspace(-1.0, 1.0, 12)
+    fit_circle(np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)]), (0.0, 0.0), CircleParams())
+
+
+def run_episode(name: str, run: int, seed: int) -> dict:
+    _warm_up()
+    ep = load_scenario(name).episode(seed, stream(seed, run, "scenario"))
+    fp = Footprint()
+    world = World(ep.static, DiffDriveRobot(RobotParams(), *ep.start), Crowd(ep.pedestrians), fp)
+    lidar = LidarModel()
+    lidar_rng, ped_rng = stream(seed, run, "lidar"), stream(seed, run, "pedestrians")
+    grid = ep.static.occupancy_grid(0.05)
+    tracker = Tracker(static_map=grid)
+    driver = PurePursuit()
+    goal = Goal(x=ep.goal[0], y=ep.goal[1], tolerance=ep.goal_tolerance_m)
+    dt, steps = 0.05, int(ep.timeout_s / 0.05)
+    first_sight: dict[int, float] = {}
+    confirmed_at: dict[int, float] = {}
+    matched_ids: dict[int, list[int]] = {}
+    pos_err, vel_err_at = [], {0.5: [], 1.0: []}
+    vel_sampled: dict[tuple, bool] = {}
+    misses = {0.5: 0, 1.0: 0}
+    ever_matched: set[int] = set()
+    confirmed_ids: set[int] = set()
+    on_walls: set[int] = set()
+    ms = []
+    for k in range(steps):
+        if k % 2 == 0:
+            scan, hits = lidar.scan(world, lidar_rng, world.t)
+            t0 = time.perf_counter()
+            tracks = tracker.update(scan, world.robot.pose, scan.stamp)
+            ms.append((time.perf_counter() - t0) * 1e3)
+            now = world.t
+            for i in np.unique(hits[hits >= 0]):
+                first_sight.setdefault(int(world.crowd.ids[i]), now)
+            conf = [t for t in tracks if t.confirmed]
+            for t in conf:
+                confirmed_ids.add(t.id)
+                if ep.static.clearance(t.x, t.y, 0.0, Footprint(0.01, 0.01)) < WALL_M:
+                    on_walls.add(t.id)
+            peds = world.crowd
+            if conf and len(peds):
+                cost = np.hypot(peds.pos[:, None, 0] - np.array([t.x for t in conf])[None],
+                                peds.pos[:, None, 1] - np.array([t.y for t in conf])[None])
+                rows, cols = linear_sum_assignment(np.where(cost <= MATCH_M, cost, 1e6))
+                for i, j in zip(rows, cols):
+                    if cost[i, j] > MATCH_M:
+                        continue
+                    pid, t = int(peds.ids[i]), conf[j]
+                    ever_matched.add(t.id)
+                    pos_err.append(cost[i, j])
+                    if pid in first_sight:
+                        confirmed_at.setdefault(pid, now)
+                    ids = matched_ids.setdefault(pid, [])
+                    if not ids or ids[-1] != t.id:
+                        ids.append(t.id)
+                    for lag in (0.5, 1.0):
+                        key = (pid, lag)
+                        if pid in first_sight and key not in vel_sampled and now >= first_sight[pid] + lag - 1e-9:
+                            vel_sampled[key] = True
+                            vel_err_at[lag].append(np.hypot(t.vx - peds.vel[i, 0], t.vy - peds.vel[i, 1]))
+            for pid, seen in first_sight.items():
+                for lag in (0.5, 1.0):
+                    key = (pid, lag)
+                    if key not in vel_sampled and now >= seen + lag - 1e-9:
+                        vel_sampled[key] = True
+                        misses[lag] += 1
+        r = world.robot
+        obs = Observation(t=world.t, pose=np.array(r.pose), velocity=np.array([r.v, r.w]),
+                          goal=goal, path=ep.route, footprint=fp)
+        cmd = driver.plan(obs)
+        if world.ped_gaps.size and world.ped_gaps.min() < 0.5:
+            cmd.v = cmd.w = 0.0  # keep the lidar out of people: the tracker is under test
+        world.step(cmd.v, cmd.w, dt, ped_rng)
+    minutes = ep.timeout_s / 60.0
+    rmse = lambda e: float(np.sqrt(np.mean(np.square(e)))) if len(e) else None  # noqa: E731
+    return {
+        "scenario": name, "run": run, "seed": seed, "pedestrians": len(ep.pedestrians),
+        "position_rmse_m": rmse(pos_err),
+        "velocity_rmse_0_5s_mps": rmse(vel_err_at[0.5]), "velocity_rmse_1_0s_mps": rmse(vel_err_at[1.0]),
+        "velocity_samples": {"0.5": len(vel_err_at[0.5]), "1.0": len(vel_err_at[1.0])},
+        "velocity_misses": {"0.5": misses[0.5], "1.0": misses[1.0]},
+        "id_switches": int(sum(max(len(v) - 1, 0) for v in matched_ids.values())),
+        "matched_ids": {str(k): v for k, v in matched_ids.items()},
+        "false_confirmed_per_min": len(confirmed_ids - ever_matched) / minutes,
+        "confirmed_on_walls": len(on_walls - ever_matched),
+        "time_to_confirm_s": [confirmed_at[p] - first_sight[p] for p in confirmed_at],
+        "ms_per_scan_mean": float(np.mean(ms)), "ms_per_scan_p99": float(np.percentile(ms, 99)),
+    }
+
+
+def aggregate(episodes: list[dict]) -> dict:
+    def pooled(key):
+        vals = [e[key] for e in episodes if e[key] is not None]
+        return float(np.sqrt(np.mean(np.square(vals)))) if vals else None
+
+    ttc = [t for e in episodes for t in e["time_to_confirm_s"]]
+    return {
+        "episodes": len(episodes),
+        "position_rmse_m": pooled("position_rmse_m"),
+        "velocity_rmse_0_5s_mps": pooled("velocity_rmse_0_5s_mps"),
+        "velocity_rmse_1_0s_mps": pooled("velocity_rmse_1_0s_mps"),
+        "velocity_misses": {lag: sum(e["velocity_misses"][lag] for e in episodes) for lag in ("0.5", "1.0")},
+        "id_switches": sum(e["id_switches"] for e in episodes),
+        "false_confirmed_per_min": float(np.mean([e["false_confirmed_per_min"] for e in episodes])),
+        "confirmed_on_walls": sum(e["confirmed_on_walls"] for e in episodes),
+        "time_to_confirm_s_mean": float(np.mean(ttc)) if ttc else None,
+        "time_to_confirm_s_max": float(np.max(ttc)) if ttc else None,
+        "ms_per_scan_mean": float(np.mean([e["ms_per_scan_mean"] for e in episodes])),
+        "ms_per_scan_p99": float(np.max([e["ms_per_scan_p99"] for e in episodes])),
+    }
+
+
+def _fmt(v, d=3):
+    return "–" if v is None else f"{v:.{d}f}"
+
+
+def run(args) -> int:
+    results = {}
+    print("| scenario | runs | pos RMSE m | vel RMSE 0.5 s | vel RMSE 1.0 s | misses 0.5/1.0 s | "
+          "ID switches | false conf/min | on walls | confirm s (mean/max) | ms/scan (mean/p99) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in args.scenario:
+        episodes = [run_episode(name, i, args.seed) for i in range(args.runs)]
+        a = aggregate(episodes)
+        results[name] = {"aggregate": a, "episodes": episodes}
+        print(f"| {name} | {a['episodes']} | {_fmt(a['position_rmse_m'])} | "
+              f"{_fmt(a['velocity_rmse_0_5s_mps'])} | {_fmt(a['velocity_rmse_1_0s_mps'])} | "
+              f"{a['velocity_misses']['0.5']}/{a['velocity_misses']['1.0']} | {a['id_switches']} | "
+              f"{a['false_confirmed_per_min']:.2f} | {a['confirmed_on_walls']} | "
+              f"{_fmt(a['time_to_confirm_s_mean'], 2)}/{_fmt(a['time_to_confirm_s_max'], 2)} | "
+              f"{a['ms_per_scan_mean']:.3f}/{a['ms_per_scan_p99']:.3f} |", flush=True)
+    print(f"machine: {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps({"command": {"scenario": args.scenario, "runs": args.runs,
+                                                           "seed": args.seed}, "results": results},
+                                              indent=1))
+        print(f"wrote {args.json}")
+    return 0

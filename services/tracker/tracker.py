@@ -1,0 +1,197 @@
+"""Scans to tracks: segment → reject static → fit circles → associate → Kalman filter.
+
+Each track is a ``filterpy.kalman.KalmanFilter`` on the constant-velocity state [x, vx, y, vy]
+with white-noise-acceleration Q (``Q_discrete_white_noise``, block size 2) and a measurement
+noise R from the circle fit's quality. Association is the Hungarian method
+(``scipy.optimize.linear_sum_assignment``) on the Mahalanobis distance of each detection to each
+track's predicted position, gated by χ² and a hard distance; impossible pairs get a large finite
+cost (all-inf rows make the solver raise) and are dropped after. Lifecycle: tentative until M hits
+in the last N scans, then confirmed; coasting (predicted, not updated) for up to ``max_coast_s``;
+then deleted. Ids are unique and never reused.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from filterpy.common import Q_discrete_white_noise
+from filterpy.kalman import KalmanFilter
+from scipy.optimize import linear_sum_assignment
+
+from dompi.config import load
+from dompi.grid import OccupancyGrid
+from dompi.msgs import Scan, Track
+
+from .circle_fit import Circle, fit_circle
+from .params import TrackerParams
+from .segmentation import segment
+from .static_rejection import MapFilter, reject_static
+
+_FAR = 1e6  # the cost of an impossible pairing: finite, so the solver never sees an all-inf row
+
+
+@dataclass
+class _Track:
+    id: int
+    kf: KalmanFilter
+    radius: float
+    radius_var: float
+    born: float
+    last_hit: float
+    hits: int = 1
+    history: deque = field(default_factory=lambda: deque(maxlen=16))
+    confirmed: bool = False
+
+
+def load_params() -> TrackerParams:
+    return load().section("tracker", TrackerParams)
+
+
+class Tracker:
+    def __init__(self, params: TrackerParams | None = None, static_map: OccupancyGrid | None = None):
+        self.p = params or load_params()
+        self.map_filter = MapFilter(static_map) if static_map is not None else None
+        self.tracks: list[_Track] = []
+        self.next_id = 1
+        self.last_stamp: float | None = None
+
+    # ------------------------------------------------------------------ detection
+
+    def detect(self, scan: Scan, pose) -> list[Circle]:
+        """Circles of the scan's non-static segments; two segments whose circles overlap are one
+        body seen in pieces (split by an occluding edge or dropouts) and are fitted together."""
+        segs = segment(scan, pose, self.p.segmentation)
+        segs = reject_static(segs, self.p.static_rejection, self.map_filter)
+        groups = [s.points for s in segs]
+        circles = [fit_circle(g, pose[:2], self.p.circle) for g in groups]
+        for c, s in zip(circles, segs):
+            c.occluded = s.occluded_start or s.occluded_end
+        merge = self.p.lifecycle.duplicate_distance_m
+        i = 0
+        while i < len(circles):
+            j = i + 1
+            while j < len(circles):
+                if math.hypot(circles[i].x - circles[j].x, circles[i].y - circles[j].y) < merge:
+                    groups[i] = np.vstack([groups[i], groups.pop(j)])
+                    circles.pop(j)
+                    circles[i] = fit_circle(groups[i], pose[:2], self.p.circle)
+                else:
+                    j += 1
+            i += 1
+        return circles
+
+    # ------------------------------------------------------------------ filter
+
+    def _new_filter(self, c: Circle) -> KalmanFilter:
+        f = self.p.filter
+        kf = KalmanFilter(dim_x=4, dim_z=2)
+        kf.x = np.array([c.x, 0.0, c.y, 0.0])
+        kf.H = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
+        kf.P = np.diag([self._meas_var(c), f.initial_velocity_std_mps ** 2,
+                        self._meas_var(c), f.initial_velocity_std_mps ** 2])
+        return kf
+
+    def _meas_var(self, c: Circle) -> float:
+        """R: the floor, the fit's residual, more for a prior-radius guess, and much more when
+        part of the body is hidden (its visible arc, hence the centre, slides as it emerges)."""
+        f = self.p.filter
+        var = f.measurement_std_m ** 2 + c.residual_m ** 2 + (0.0 if c.fitted else 0.05 ** 2)
+        return var + (f.occluded_std_m ** 2 if c.occluded else 0.0)
+
+    def _predict(self, dt: float) -> None:
+        if dt <= 0:
+            return
+        F = np.array([[1, dt, 0, 0], [0, 1, 0, 0], [0, 0, 1, dt], [0, 0, 0, 1]], dtype=float)
+        Q = Q_discrete_white_noise(dim=2, dt=dt, var=self.p.filter.accel_std_mps2 ** 2, block_size=2)
+        for t in self.tracks:
+            t.kf.predict(F=F, Q=Q)
+
+    # ------------------------------------------------------------------ association
+
+    def _associate(self, detections: list[Circle]):
+        if not self.tracks or not detections:
+            return [], list(range(len(self.tracks))), list(range(len(detections)))
+        f = self.p.filter
+        z = np.array([[d.x, d.y] for d in detections])
+        r = np.array([self._meas_var(d) for d in detections])
+        pred = np.array([[t.kf.x[0], t.kf.x[2]] for t in self.tracks])
+        P = np.array([[t.kf.P[0, 0], t.kf.P[0, 2], t.kf.P[2, 2]] for t in self.tracks])
+        dx = z[None, :, 0] - pred[:, None, 0]
+        dy = z[None, :, 1] - pred[:, None, 1]
+        # S = H P Hᵀ + R, 2×2 per pair; its inverse written out
+        a = P[:, None, 0] + r[None, :]
+        b = np.broadcast_to(P[:, None, 1], a.shape)
+        c = P[:, None, 2] + r[None, :]
+        m2 = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / (a * c - b * b)
+        feasible = (m2 <= f.gate_chi2) & (np.hypot(dx, dy) <= f.max_gate_m)
+        cost = np.where(feasible, m2, _FAR)
+        rows, cols = linear_sum_assignment(cost)
+        pairs = [(i, j) for i, j in zip(rows, cols) if cost[i, j] < _FAR]
+        matched_t = {i for i, _ in pairs}
+        matched_d = {j for _, j in pairs}
+        return (pairs, [i for i in range(len(self.tracks)) if i not in matched_t],
+                [j for j in range(len(detections)) if j not in matched_d])
+
+    # ------------------------------------------------------------------ the step
+
+    def update(self, scan: Scan, pose, stamp: float | None = None) -> list[Track]:
+        """Fold in one scan taken at ``pose`` (odom frame); returns the tracks to publish."""
+        stamp = scan.stamp if stamp is None else stamp
+        dt = 0.0 if self.last_stamp is None else stamp - self.last_stamp
+        self.last_stamp = stamp
+        self._predict(dt)
+        detections = self.detect(scan, pose)
+        pairs, unmatched_tracks, unmatched_dets = self._associate(detections)
+        lc = self.p.lifecycle
+        for i, j in pairs:
+            t, d = self.tracks[i], detections[j]
+            t.kf.update(np.array([d.x, d.y]), R=np.eye(2) * self._meas_var(d))
+            t.last_hit = stamp
+            t.hits += 1
+            t.history.append(stamp)
+            # the radius: a running mean, its variance from the spread
+            w = 0.2
+            t.radius_var = (1 - w) * t.radius_var + w * (d.radius - t.radius) ** 2
+            t.radius = (1 - w) * t.radius + w * d.radius
+        for j in unmatched_dets:
+            d = detections[j]
+            t = _Track(self.next_id, self._new_filter(d), d.radius, 0.01, stamp, stamp)
+            t.history.append(stamp)
+            self.next_id += 1
+            self.tracks.append(t)
+        scan_period = scan.scan_time if scan.scan_time > 0 else 0.1
+        window_s = lc.confirm_window * scan_period + 1e-6
+        alive = []
+        for t in self.tracks:
+            recent = sum(1 for h in t.history if stamp - h < window_s)
+            if not t.confirmed and recent >= lc.confirm_hits:
+                t.confirmed = True
+            coast = stamp - t.last_hit
+            if coast > lc.max_coast_s or (not t.confirmed and coast > window_s):
+                continue
+            alive.append(t)
+        self.tracks = self._without_duplicates(alive)
+        return [self._message(t, stamp) for t in self.tracks]
+
+    def _without_duplicates(self, tracks: list[_Track]) -> list[_Track]:
+        """Two tracks on one body: keep the older (a confirmed one first), drop the other."""
+        keep: list[_Track] = []
+        limit = self.p.lifecycle.duplicate_distance_m
+        for t in sorted(tracks, key=lambda t: (not t.confirmed, t.born, t.id)):
+            if all(math.hypot(t.kf.x[0] - k.kf.x[0], t.kf.x[2] - k.kf.x[2]) >= limit for k in keep):
+                keep.append(t)
+        return sorted(keep, key=lambda t: t.id)
+
+    def _message(self, t: _Track, stamp: float) -> Track:
+        x, vx, y, vy = t.kf.x
+        if math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps:
+            vx = vy = 0.0  # standing still: not reported as moving
+        P = t.kf.P
+        order = [0, 2, 1, 3]  # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
+        return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),
+                     radius=float(t.radius), radius_var=float(t.radius_var),
+                     covariance=P[np.ix_(order, order)].copy(), age=float(stamp - t.born),
+                     hits=t.hits, confirmed=t.confirmed)

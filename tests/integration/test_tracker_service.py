@@ -1,0 +1,38 @@
+"""The tracker service as a real process: scans and odometry in, tracks out."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from conftest import Proc, bus_env
+from dompi.config import load
+from dompi.msgs import Tracks
+from dompi.node import Node
+
+
+def test_tracker_service_tracks_a_walking_person(spawn):
+    got = []
+    node = Node("watch", load(), robot=spawn.robot, router=spawn.endpoint)
+    node.subscribe("tracks", Tracks, got.append)
+    node.start()
+    tracker = Proc([sys.executable, "-m", "services.tracker"],
+                   bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "tracker")
+    spawn("walker_scans")
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            confirmed = [t for m in got[-3:] for t in m.tracks if t.confirmed]
+            if confirmed and abs(confirmed[-1].vy - 1.0) < 0.25:
+                break
+            time.sleep(0.1)
+        confirmed = [t for m in got[-3:] for t in m.tracks if t.confirmed]
+        assert confirmed, f"no confirmed track after {len(got)} Tracks messages\\n{tracker.stderr()}"
+        t = confirmed[-1]
+        assert abs(t.x - 4.0) < 0.2 and abs(t.vy - 1.0) < 0.25, t
+        assert got[-1].stamp > 0
+        assert tracker.terminate_timed() < 2.0
+        assert "Traceback" not in tracker.stderr()
+    finally:
+        tracker.close()
+        node.close()

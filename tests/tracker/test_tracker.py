@@ -1,0 +1,148 @@
+"""Each tracker stage on constructed scans, and the tracker over time."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from dompi.grid import OCCUPIED, OccupancyGrid
+from dompi.msgs import Scan
+from services.tracker.circle_fit import fit_circle
+from services.tracker.params import CircleParams, SegmentationParams, StaticRejectionParams
+from services.tracker.segmentation import segment
+from services.tracker.static_rejection import MapFilter, is_wall, reject_static
+from services.tracker.tracker import Tracker
+
+BEAMS = 800
+INC = 2 * math.pi / BEAMS
+ANGLES = -math.pi + INC * np.arange(BEAMS)
+
+
+def scan_of(circles=(), walls=(), noise=0.0, rng=None, stamp=0.0, dropouts=()) -> Scan:
+    """Ranges from the origin (heading 0) to circles (x, y, r) and infinite lines x = c."""
+    r = np.full(BEAMS, np.inf)
+    dx, dy = np.cos(ANGLES), np.sin(ANGLES)
+    for cx, cy, rad in circles:
+        b = dx * cx + dy * cy
+        disc = b * b - (cx * cx + cy * cy - rad * rad)
+        t = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
+        r = np.minimum(r, np.where(t > 0, t, np.inf))
+    for x_wall in walls:
+        with np.errstate(divide="ignore"):
+            t = np.where(dx > 1e-9, x_wall / dx, np.inf)
+        r = np.minimum(r, t)
+    r = np.where(r > 12.0, np.inf, r)
+    if noise and rng is not None:
+        r = r * (1 + noise * rng.normal(size=BEAMS))
+    r[list(dropouts)] = np.inf
+    return Scan(stamp=stamp, angle_min=-math.pi, angle_increment=INC, ranges=r.astype(np.float32),
+                scan_time=0.1)
+
+
+POSE = np.zeros(3)
+
+
+def test_a_circle_at_known_distance_gives_its_centre_and_radius():
+    scan = scan_of([(3.0, 1.0, 0.3)])
+    segs = segment(scan, POSE, SegmentationParams())
+    assert len(segs) == 1
+    c = fit_circle(segs[0].points, (0.0, 0.0), CircleParams())
+    assert math.hypot(c.x - 3.0, c.y - 1.0) < 0.02 and abs(c.radius - 0.3) < 0.02
+
+
+def test_centre_is_placed_behind_the_visible_surface_when_the_arc_is_short():
+    scan = scan_of([(9.0, 0.0, 0.3)])  # ~8 beams: too few for min_arc_points=20
+    segs = segment(scan, POSE, SegmentationParams())
+    c = fit_circle(segs[0].points, (0.0, 0.0), CircleParams(min_arc_points=20))
+    assert not c.fitted
+    assert abs(c.x - 9.0) < 0.05, "the centre must lie a radius behind the near surface"
+
+
+def test_adaptive_breakpoints_split_two_people_but_not_one_with_a_dropout():
+    apart = scan_of([(3.0, 0.5, 0.3), (3.0, -0.5, 0.3)])
+    assert len(segment(apart, POSE, SegmentationParams())) == 2
+    mid = int(round((0.0 + math.pi) / INC))
+    one = scan_of([(3.0, 0.0, 0.3)], dropouts=[mid])
+    assert len(segment(one, POSE, SegmentationParams())) == 1, "a dropout must not split a person"
+
+
+def test_occlusion_flags_mark_a_partly_hidden_body():
+    scan = scan_of([(2.0, 0.25, 0.2), (4.0, -0.1, 0.3)])
+    segs = sorted(segment(scan, POSE, SegmentationParams()), key=lambda s: s.ranges.mean())
+    near, far = segs
+    assert not (near.occluded_start or near.occluded_end)
+    assert far.occluded_start or far.occluded_end
+
+
+def test_walls_are_rejected_and_people_are_not():
+    p = StaticRejectionParams()
+    wall = segment(scan_of(walls=[4.0]), POSE, SegmentationParams())
+    assert wall and all(is_wall(s, p) for s in wall)
+    person = segment(scan_of([(3.0, 0.0, 0.3)]), POSE, SegmentationParams())
+    assert not is_wall(person[0], p)
+
+
+def test_points_on_the_static_map_are_the_map():
+    grid = OccupancyGrid(-1.0, -3.0, 0.05, np.zeros((120, 200), np.uint8))
+    grid.data[:, 99:101] = OCCUPIED  # the wall at x = 4 m is on the map
+    scan = scan_of([(2.5, 0.0, 0.3)], walls=[4.0])
+    segs = segment(scan, POSE, SegmentationParams())
+    kept = reject_static(segs, StaticRejectionParams(max_extent_m=100.0), MapFilter(grid))
+    assert len(kept) == 1 and abs(kept[0].points[:, 0].mean() - 2.3) < 0.2
+
+
+def run_tracker(frames, tracker=None, noise=0.01, seed=0):
+    rng = np.random.default_rng(seed)
+    tracker = tracker or Tracker()
+    out = []
+    for k, circles in enumerate(frames):
+        out.append(tracker.update(scan_of(circles, noise=noise, rng=rng, stamp=0.1 * k), POSE))
+    return out
+
+
+def test_a_walking_person_is_confirmed_with_the_right_velocity():
+    frames = [[(4.0, -2.0 + 0.1 * k, 0.3)] for k in range(20)]  # 1.0 m/s along +y
+    history = run_tracker(frames)
+    assert not any(t.confirmed for t in history[1]), "one scan is not enough to confirm"
+    final = history[-1]
+    assert len(final) == 1 and final[0].confirmed
+    t = final[0]
+    assert math.hypot(t.vx, t.vy - 1.0) < 0.1, (t.vx, t.vy)
+    assert np.all(np.linalg.eigvalsh(t.covariance) > 0), "covariance must be positive definite"
+
+
+def test_two_close_people_stay_two_tracks_with_their_ids():
+    frames = [[(4.0, 0.6 - 0.05 * k, 0.3), (4.0, -0.6 + 0.05 * k, 0.3)] for k in range(8)]
+    history = run_tracker(frames, noise=0.005)
+    ids = {t.id for t in history[-1] if t.confirmed}
+    assert len(ids) == 2
+    # the one coming from +y is still the one at larger y
+    top = max(history[-1], key=lambda t: t.y)
+    first_top = max([t for t in history[3] if t.confirmed], key=lambda t: t.y)
+    assert top.id == first_top.id
+
+
+def test_a_person_who_stops_keeps_their_id_and_is_not_reported_moving():
+    frames = [[(4.0, -1.0 + 0.1 * k, 0.3)] for k in range(10)]
+    frames += [[(4.0, -0.1, 0.3)] for _ in range(30)]
+    history = run_tracker(frames)
+    assert len({t.id for frame in history[3:] for t in frame}) == 1
+    final = history[-1][0]
+    assert (final.vx, final.vy) == (0.0, 0.0)
+
+
+def test_a_track_coasts_then_dies():
+    frames = [[(4.0, 0.0, 0.3)] for _ in range(10)] + [[] for _ in range(15)]
+    history = run_tracker(frames, noise=0.0)
+    assert history[12] and history[12][0].id == history[9][0].id, "coasting keeps the track"
+    assert history[-1] == [], "after max_coast_s without a hit the track is deleted"
+
+
+def test_no_detections_and_garbage_scans_do_not_crash():
+    tracker = Tracker()
+    assert tracker.update(scan_of([]), POSE) == []
+    weird = Scan(stamp=1.0, angle_min=-math.pi, angle_increment=INC,
+                 ranges=np.full(BEAMS, 0.2, np.float32), scan_time=0.1)
+    assert isinstance(tracker.update(weird, POSE), list)
