@@ -20,3 +20,19 @@ class Critic:
 
     def score(self, data: CriticData) -> None:  # pragma: no cover - interface
         raise NotImplementedError
+
+
+class PathCritic(Critic):
+    """A critic of progress along the reference path: silent without a path and near the goal,
+    where the goal critics take over (Nav2's threshold_to_consider)."""
+
+    def __init__(self, params, goal_threshold_m: float):
+        super().__init__(params)
+        self.goal_threshold_m = goal_threshold_m
+
+    def active(self, data) -> bool:
+        return len(data.path) >= 2 and data.goal_distance > self.goal_threshold_m
+
+    def target_index(self, data) -> int:
+        """The path point ``offset_from_furthest`` beyond the furthest one the batch reaches."""
+        return min(data.furthest_reached + self.p.offset_from_furthest, len(data.path) - 1)

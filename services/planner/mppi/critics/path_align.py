@@ -14,7 +14,7 @@ import math
 from numba import njit, prange
 
 from ..critic_data import nearest_index
-from .base import Critic
+from .base import PathCritic
 
 
 @njit(cache=True, inline="always")
@@ -52,15 +52,11 @@ def _score(traj, path, step, weight, costs):
             costs[k] += weight * s / count
 
 
-class PathAlignCritic(Critic):
+class PathAlignCritic(PathCritic):
     name = "path_align"
 
-    def __init__(self, params, goal_threshold_m: float):
-        super().__init__(params)
-        self.goal_threshold_m = goal_threshold_m
-
     def score(self, data) -> None:
-        if len(data.path) < 2 or data.goal_distance <= self.goal_threshold_m:
+        if not self.active(data):
             return
         if data.furthest_reached < self.p.offset_from_furthest:
             return

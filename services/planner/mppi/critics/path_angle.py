@@ -8,7 +8,7 @@ import math
 
 from numba import njit, prange
 
-from .base import Critic
+from .base import PathCritic
 
 
 @njit(parallel=True, cache=True)
@@ -20,17 +20,13 @@ def _score(traj, px, py, weight, costs):
         costs[k] += weight * abs(math.atan2(math.sin(d), math.cos(d)))
 
 
-class PathAngleCritic(Critic):
+class PathAngleCritic(PathCritic):
     name = "path_angle"
 
-    def __init__(self, params, goal_threshold_m: float):
-        super().__init__(params)
-        self.goal_threshold_m = goal_threshold_m
-
     def score(self, data) -> None:
-        if len(data.path) < 2 or data.goal_distance <= self.goal_threshold_m:
+        if not self.active(data):
             return
-        i = min(data.furthest_reached + self.p.offset_from_furthest, len(data.path) - 1)
+        i = self.target_index(data)
         x, y, th = data.state
         d = math.atan2(data.path[i, 1] - y, data.path[i, 0] - x) - th
         if abs(math.atan2(math.sin(d), math.cos(d))) < self.p.max_angle_to_furthest_rad:

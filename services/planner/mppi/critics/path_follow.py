@@ -7,7 +7,7 @@ import math
 
 from numba import njit, prange
 
-from .base import Critic
+from .base import PathCritic
 
 
 @njit(parallel=True, cache=True)
@@ -17,15 +17,11 @@ def _score(traj, px, py, weight, costs):
         costs[k] += weight * math.hypot(traj[k, T - 1, 0] - px, traj[k, T - 1, 1] - py)
 
 
-class PathFollowCritic(Critic):
+class PathFollowCritic(PathCritic):
     name = "path_follow"
 
-    def __init__(self, params, goal_threshold_m: float):
-        super().__init__(params)
-        self.goal_threshold_m = goal_threshold_m
-
     def score(self, data) -> None:
-        if len(data.path) < 2 or data.goal_distance <= self.goal_threshold_m:
+        if not self.active(data):
             return
-        i = min(data.furthest_reached + self.p.offset_from_furthest, len(data.path) - 1)
+        i = self.target_index(data)
         _score(data.trajectories, data.path[i, 0], data.path[i, 1], self.p.weight, data.costs)
