@@ -105,8 +105,8 @@ class PlannerService:
 
     def publish(self, v: float, w: float, status: str, t0: float) -> None:
         self.node.publish("cmd_vel", CmdVel(v=v, w=w))
-        last = self.planner.last if status not in ("idle: no goal",) and not status.startswith(
-            ("stale", "waiting", "goal reached")) else None
+        # the optimizer's result belongs in local_plan only when this cycle ran the optimizer
+        last = self.planner.last if status in ("ok", "evading", "all samples collide") else None
         n = self.p.published_samples
         steps = self.planner.params.optimizer.steps
         self.node.publish("local_plan", LocalPlan(

@@ -53,6 +53,7 @@ class CycleResult:
     sample_costs: np.ndarray
     critic_ms: dict = field(default_factory=dict)
     timing_ms: dict = field(default_factory=dict)
+    predictions: np.ndarray | None = None  # M×T×2 obstacle centres the dynamic critic assumed
 
 
 class Optimizer:
