@@ -15,18 +15,13 @@ import time
 
 import numpy as np
 
-from dompi.config import load
 from dompi.planning import Command, Observation
 
 from .costmap import LocalCostmap
 from .mppi.critics.dynamic_obstacles import predict
 from .mppi.optimizer import Optimizer
-from .params import PlannerParams
+from .params import PlannerParams, load_params
 from .reference_path import PathWindow, astar, straight_line
-
-
-def load_params() -> PlannerParams:
-    return load().section("planner", PlannerParams)
 
 
 class MPPIPlanner:

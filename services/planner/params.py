@@ -130,6 +130,54 @@ class PathParams:
 
 
 @dataclass(frozen=True)
+class DWAParams:
+    """The DWA baseline (services/planner/baselines/dwa.py); tuned on `static`, then frozen."""
+
+    v_min_mps: float = param(-0.1)
+    v_max_mps: float = param(0.8, gt=0.0)
+    w_max_rps: float = param(1.0, gt=0.0)
+    accel_mps2: float = param(1.5, gt=0.0)
+    yaw_accel_rps2: float = param(3.0, gt=0.0)
+    window_s: float = param(0.25, gt=0.0)             # how far ahead the window reaches
+    v_samples: int = param(11, ge=2)
+    w_samples: int = param(21, ge=2)
+    sim_time_s: float = param(1.5, gt=0.0)            # the MPPI horizon, for a fair comparison
+    sim_dt_s: float = param(0.1, gt=0.0)
+    lookahead_m: float = param(1.5, gt=0.0)
+    obstacle_range_m: float = param(3.0, gt=0.0)      # scan returns farther than this are ignored
+    safety_margin_m: float = param(0.05, ge=0.0)
+    obstacle_weight: float = param(0.5, ge=0.0)
+    path_weight: float = param(2.0, ge=0.0)
+    goal_weight: float = param(3.0, ge=0.0)
+    heading_weight: float = param(0.8, ge=0.0)
+    speed_weight: float = param(1.0, ge=0.0)
+
+
+@dataclass(frozen=True)
+class MPCParams:
+    """The MPC baseline (services/planner/baselines/mpc.py); tuned on `static`, then frozen."""
+
+    steps: int = param(15, ge=2)                      # N: with dt_s, the same 1.5 s as DO-MPPI
+    dt_s: float = param(0.1, gt=0.0)
+    solve_every_s: float = param(0.1, gt=0.0)
+    v_min_mps: float = param(-0.1)
+    v_max_mps: float = param(0.8, gt=0.0)
+    w_max_rps: float = param(1.0, gt=0.0)
+    accel_mps2: float = param(1.5, gt=0.0)
+    yaw_accel_rps2: float = param(3.0, gt=0.0)
+    track_weight: float = param(1.0, ge=0.0)
+    heading_weight: float = param(0.5, ge=0.0)
+    du_weight: float = param(0.5, ge=0.0)
+    slack_weight: float = param(1000.0, ge=0.0)
+    margin_m: float = param(0.05, ge=0.0)
+    obstacle_slots: int = param(12, ge=1)
+    obstacle_range_m: float = param(3.0, gt=0.0)
+    return_spacing_m: float = param(0.25, gt=0.0)
+    max_iterations: int = param(60, ge=1)
+    max_failures: int = param(5, ge=0)
+
+
+@dataclass(frozen=True)
 class FootprintParams:
     """The robot body the planner assumes (the sim's body is sim.robot)."""
 
@@ -165,3 +213,11 @@ class PlannerParams:
     path: PathParams = param(PathParams())
     footprint: FootprintParams = param(FootprintParams())
     service: ServiceParams = param(ServiceParams())
+    dwa: DWAParams = param(DWAParams())
+    mpc: MPCParams = param(MPCParams())
+
+
+def load_params() -> PlannerParams:
+    from dompi.config import load
+
+    return load().section("planner", PlannerParams)

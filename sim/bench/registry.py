@@ -17,6 +17,8 @@ PLANNERS = {
     "pure_pursuit": "services.planner.baselines.pure_pursuit:PurePursuit",
     "do_mppi": "services.planner.do_mppi:DoMPPI",
     "mppi": "services.planner.do_mppi:StandardMPPI",
+    "dwa": "services.planner.baselines.dwa:DWA",
+    "mpc": "services.planner.baselines.mpc:MPC",
 }
 
 # DO-MPPI with the extensions beyond the paper, switched on one at a time and together, so the
