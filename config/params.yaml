@@ -91,6 +91,44 @@ planner:
     track_clear_margin_m: 0.15
   path: {window_points: 100, spacing_m: 0.05}
   footprint: {length_m: 0.60, width_m: 0.50}
+  dwa:                            # baseline, tuned on `static`, then frozen
+    v_min_mps: -0.1
+    v_max_mps: 0.8
+    w_max_rps: 1.0
+    accel_mps2: 1.5
+    yaw_accel_rps2: 3.0
+    window_s: 0.25                # the dynamic window: what the accelerations reach in this time
+    v_samples: 11
+    w_samples: 21
+    sim_time_s: 1.5               # the MPPI horizon
+    sim_dt_s: 0.1
+    lookahead_m: 1.5
+    obstacle_range_m: 3.0
+    safety_margin_m: 0.05
+    obstacle_weight: 0.5
+    path_weight: 2.0
+    goal_weight: 3.0
+    heading_weight: 0.8
+    speed_weight: 1.0
+  mpc:                            # baseline (CasADi + IPOPT), tuned on `static`, then frozen
+    steps: 15                     # N × dt_s = 1.5 s, the MPPI horizon
+    dt_s: 0.1
+    solve_every_s: 0.1
+    v_min_mps: -0.1
+    v_max_mps: 0.8
+    w_max_rps: 1.0
+    accel_mps2: 1.5
+    yaw_accel_rps2: 3.0
+    track_weight: 1.0
+    heading_weight: 0.5
+    du_weight: 0.5
+    slack_weight: 1000.0          # soft obstacle constraints
+    margin_m: 0.05
+    obstacle_slots: 12
+    obstacle_range_m: 3.0
+    return_spacing_m: 0.25
+    max_iterations: 60
+    max_failures: 5               # then stop
   service:
     variant: do_mppi              # or mppi (no dynamic critic)
     rate_hz: 20.0                 # cmd_vel rate

@@ -156,6 +156,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.batch", absolute=True))
 
+    p = bsub.add_parser("table", help="the paper's comparison: 4 planners × its scenarios",
+                        description="DO-MPPI, MPPI, DWA and MPC over static, same_direction_slow, "
+                                    "crossing_fast and crossing_walk, 50 runs each (--quick: 10); "
+                                    "writes OUT.md (beside the paper's numbers), OUT.json, OUT.png.")
+    p.add_argument("--quick", action="store_true", help="10 runs instead of 50")
+    p.add_argument("--runs", type=int, default=0, help="override the number of runs")
+    p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE", help="a subset of scenarios")
+    p.add_argument("--planner", nargs="+", metavar="NAME", help="a subset of planners")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=0)
+    p.add_argument("--tracks", default="truth", choices=["truth", "tracker", "none"])
+    p.add_argument("--out", default="results/table", help="output path without extension")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_call("sim.bench.table", absolute=True))
+
     p = bsub.add_parser("planner", help="DO-MPPI cycle time and its breakdown",
                         description="Time the DO-MPPI optimizer cycle (noise, rollout, every "
                                     "critic, update, smoothing) on a fixed scene and print p50/p90/"
