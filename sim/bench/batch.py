@@ -38,12 +38,30 @@ def run_one(task: tuple) -> dict:
     scenario_name, planner_name, run, seed, tracks, keep = task
     sc = _scenario(scenario_name)
     episode = sc.episode(seed, stream(seed, run, "scenario"))
-    result = run_episode(episode, make_planner(planner_name), make_tracks(tracks), run, seed,
-                         _config(), record=keep)
+    try:
+        result = run_episode(episode, make_planner(planner_name), make_tracks(tracks), run, seed,
+                             _config(), record=keep)
+    except Exception as exc:  # one planner crash must not lose the batch: it is a result
+        import traceback
+
+        return _error_record(scenario_name, planner_name, run, seed, tracks, exc,
+                             traceback.format_exc())
     result.update(planner=planner_name, run=run, tracks=tracks)
     if not keep:
         result["trajectory"] = result["pedestrian_tracks"] = None
     return result
+
+
+def _error_record(scenario, planner, run, seed, tracks, exc, trace) -> dict:
+    return {"scenario": scenario, "planner": planner, "run": run, "seed": seed, "tracks": tracks,
+            "outcome": "error", "error": f"{type(exc).__name__}: {exc}", "traceback": trace,
+            "success": False, "collision": False, "collided_with": None, "time_to_goal_s": None,
+            "sim_time_s": 0.0, "steps": 0, "path_length_m": 0.0, "ate_m": None,
+            "min_ped_gap_m": None, "min_ped_center_m": None, "min_static_clearance_m": None,
+            "first_sight_s": None, "response_time_s": None, "trajectory": None,
+            "pedestrian_tracks": None, "planner_step_ms": np.zeros(0, np.float32),
+            "timing": {"planner_ms_mean": 0.0, "planner_ms_p99": 0.0, "wall_s": 0.0,
+                       "harness_fraction": None}}
 
 
 def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
@@ -72,7 +90,12 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
                 results[futures[f][:3]] = f.result()
                 bar.update(1)
     bar.close()
-    return [results[t[:3]] for t in tasks]
+    ordered = [results[t[:3]] for t in tasks]
+    for e in ordered:
+        if e["outcome"] == "error":
+            print(f"ERROR in {e['scenario']} / {e['planner']} run {e['run']}: {e['error']}\n"
+                  f"{e['traceback']}", file=sys.stderr)
+    return ordered
 
 
 def _init_worker(threads: int) -> None:
@@ -120,6 +143,7 @@ def aggregate(episodes: list[dict]) -> list[dict]:
             "response_time_s_mean": _mean(responses),
             "response_time_s_max": float(max(responses)) if responses else None,
             "responses": len(responses),
+            "errors": sum(e["outcome"] == "error" for e in eps),
             "timing": {
                 "planner_ms_mean": float(steps.mean()) if steps.size else None,
                 "planner_ms_p99": float(np.percentile(steps, 99)) if steps.size else None,
@@ -144,8 +168,9 @@ def format_table(rows: list[dict]) -> str:
             if r["scenario"] != scenario:
                 continue
             t = r["timing"]
+            label = r["planner"] + (f" ({r['errors']} errors)" if r.get("errors") else "")
             out.append(
-                f"| {r['planner']} | {r['runs']} | {r['success_pct']:.1f} | {r['collision_pct']:.1f} | "
+                f"| {label} | {r['runs']} | {r['success_pct']:.1f} | {r['collision_pct']:.1f} | "
                 f"{_fmt(r['ate_m'], 3)} | {_fmt(t['planner_ms_mean'], 3)} | {_fmt(t['planner_ms_p99'], 3)} | "
                 f"{_fmt(r['min_ped_gap_m_mean'])} / {_fmt(r['min_ped_gap_m_worst'])} | "
                 f"{_fmt(r['min_static_clearance_m_mean'])} | "

@@ -120,3 +120,18 @@ def test_bench_scenarios_cli_names_a_bad_scenario_field(tmp_path):
     assert proc.returncode == 2
     assert "bad.yaml: pedestrians[0].speed_mps: must be a number" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_a_planner_that_crashes_is_an_error_episode_not_a_lost_batch(monkeypatch, capsys):
+    import sim.bench.batch as batch
+
+    class Crashing(PurePursuit):
+        def plan(self, obs):
+            raise ZeroDivisionError("planner bug")
+
+    monkeypatch.setattr(batch, "make_planner", lambda name: Crashing())
+    episodes = run_batch(["static"], ["pure_pursuit"], 2, 0, workers=1, progress=False)
+    assert [e["outcome"] for e in episodes] == ["error", "error"]
+    assert "ZeroDivisionError: planner bug" in episodes[0]["error"]
+    assert aggregate(episodes)[0]["errors"] == 2
+    assert "ERROR in static / pure_pursuit run 0" in capsys.readouterr().err

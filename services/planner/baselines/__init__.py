@@ -1,1 +1,1 @@
-"""Baseline local planners the paper compares DO-MPPI with, and a reference controller."""
+"""Baseline local planners the paper compares DO-MPPI with (DWA, MPC), and a reference controller (pure pursuit)."""

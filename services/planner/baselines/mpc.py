@@ -148,8 +148,10 @@ class MPC:
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rest, axis=0).T))])
         want = self.p.v_max_mps * self.p.dt_s * np.arange(1, self.p.steps + 1)
         d = np.diff(rest, axis=0)
-        heading = np.arctan2(d[:, 1], d[:, 0]) if len(d) else np.zeros(1)
-        heading = np.unwrap(np.append(heading, heading[-1]))
+        if len(d):
+            heading = np.unwrap(np.append(np.arctan2(d[:, 1], d[:, 0]), np.arctan2(d[-1, 1], d[-1, 0])))
+        else:  # at the end of the path: hold the heading it ends with
+            heading = np.full(len(rest), float(obs.path[-1, 2]) if len(obs.path) else 0.0)
         return np.vstack([np.interp(want, s, rest[:, 0]), np.interp(want, s, rest[:, 1]),
                           np.interp(want, s, heading)])
 
