@@ -28,6 +28,11 @@ VARIANTS = {
     "do_mppi_cov": ("do_mppi", {"dynamic_obstacles": {"covariance_growth": True}}),
     "do_mppi_plus": ("do_mppi", {"dynamic_obstacles": {"safety_band_m": 0.8,
                                                        "covariance_growth": True}}),
+    # A 2.5 s horizon instead of 1.5 s, with fewer samples to stay inside the 2.5 ms budget.
+    "do_mppi_long": ("do_mppi", {"optimizer": {"samples": 1200, "steps": 50}}),
+    "do_mppi_long_plus": ("do_mppi", {"optimizer": {"samples": 1200, "steps": 50},
+                                      "dynamic_obstacles": {"safety_band_m": 1.0,
+                                                            "covariance_growth": True}}),
 }
 
 
