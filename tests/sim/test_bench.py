@@ -135,3 +135,17 @@ def test_a_planner_that_crashes_is_an_error_episode_not_a_lost_batch(monkeypatch
     assert "ZeroDivisionError: planner bug" in episodes[0]["error"]
     assert aggregate(episodes)[0]["errors"] == 2
     assert "ERROR in static / pure_pursuit run 0" in capsys.readouterr().err
+
+
+def test_planner_variants_carry_their_overrides_and_unknown_names_are_refused():
+    from dompi.errors import UserError
+    from sim.bench.registry import make_planner
+
+    p = make_planner("do_mppi_long_plus")
+    assert p.name == "do_mppi_long_plus" and p.dynamic
+    assert (p.params.optimizer.samples, p.params.optimizer.steps) == (1200, 50)
+    assert p.params.dynamic_obstacles.safety_band_m == 1.0 and p.params.dynamic_obstacles.covariance_growth
+    assert make_planner("do_mppi").params.optimizer.steps == 30, "the default is the paper's form"
+    assert not make_planner("mppi").dynamic
+    with pytest.raises(UserError, match="unknown planner 'dwb'.*do_mppi_long"):
+        make_planner("dwb")
