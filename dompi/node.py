@@ -32,6 +32,7 @@ import zenoh
 
 from . import keys, logs
 from .config import Config, load
+from .errors import UserError
 from .msgs import DecodeError, Message
 
 # Upper bound on how late the dispatch loop notices a stop request made by a signal handler,
@@ -426,3 +427,21 @@ class Node:
 
     def __exit__(self, *_exc) -> None:
         self.close()
+
+
+def run_service(name: str, section: str, params_cls: type, build: Callable, adjust=None) -> int:
+    """The ``main`` of every service: load its section (a bad file is one line and exit 2),
+    open the node, let ``build(node, params)`` wire the service, spin until a signal."""
+    log = logs.setup(name)
+    try:
+        cfg = load()
+        params = cfg.section(section, params_cls)
+    except UserError as exc:
+        log.error("%s", exc)
+        return 2
+    if adjust is not None:
+        params = adjust(params)
+    node = Node(name, cfg)
+    build(node, params)
+    node.spin()
+    return 0

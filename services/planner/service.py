@@ -11,16 +11,14 @@ moves messages.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 
 import numpy as np
 
-from dompi import logs
-from dompi.config import load
-from dompi.errors import UserError
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, Tracks
-from dompi.node import Node
+from dompi.node import Node, run_service
 from dompi.planning import Footprint, Observation
 from dompi.pose_history import PoseHistory
 
@@ -124,21 +122,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--variant", choices=["do_mppi", "mppi"],
                         help="override planner.service.variant")
     args = parser.parse_args(argv)
-    log = logs.setup("planner")
-    try:
-        cfg = load()
-        params = cfg.section("planner", PlannerParams)
-    except UserError as exc:
-        log.error("%s", exc)
-        return 2
-    if args.variant:
-        import dataclasses
 
-        params = dataclasses.replace(params, service=dataclasses.replace(params.service, variant=args.variant))
-    node = Node("planner", cfg)
-    PlannerService(node, params, Footprint(params.footprint.length_m, params.footprint.width_m))
-    node.spin()
-    return 0
+    def adjust(params: PlannerParams) -> PlannerParams:
+        if not args.variant:
+            return params
+        return dataclasses.replace(params, service=dataclasses.replace(params.service,
+                                                                       variant=args.variant))
+
+    def build(node: Node, params: PlannerParams) -> None:
+        PlannerService(node, params, Footprint(params.footprint.length_m, params.footprint.width_m))
+
+    return run_service("planner", "planner", PlannerParams, build, adjust)
 
 
 if __name__ == "__main__":

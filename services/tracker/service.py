@@ -8,11 +8,8 @@ from __future__ import annotations
 
 import sys
 
-from dompi import logs
-from dompi.config import load
-from dompi.errors import UserError
 from dompi.msgs import Odometry, Scan, Tracks
-from dompi.node import Node
+from dompi.node import Node, run_service
 from dompi.pose_history import PoseHistory
 
 from .params import TrackerParams
@@ -40,17 +37,7 @@ class TrackerService:
 
 
 def main() -> int:
-    log = logs.setup("tracker")
-    try:
-        cfg = load()
-        params = cfg.section("tracker", TrackerParams)
-    except UserError as exc:
-        log.error("%s", exc)
-        return 2
-    node = Node("tracker", cfg)
-    TrackerService(node, params)
-    node.spin()
-    return 0
+    return run_service("tracker", "tracker", TrackerParams, TrackerService)
 
 
 if __name__ == "__main__":
