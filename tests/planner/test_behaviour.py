@@ -103,3 +103,13 @@ def test_all_samples_colliding_stop_and_say_so(planner):
     cmd = planner.plan(observation(scan=scan, scan_pose=np.zeros(3)))
     assert (cmd.v, cmd.w) == (0.0, 0.0)
     assert cmd.info["status"] == "all samples collide"
+
+
+def test_the_reference_path_is_planned_once_per_goal_not_per_cycle(planner):
+    planner.plan(observation())
+    window = planner._window
+    for t in range(3):
+        planner.plan(observation(t=1.0 + 0.05 * t, path=np.zeros((0, 3))))  # a fresh empty array
+    assert planner._window is window
+    planner.plan(observation(goal=Goal(x=3.0, y=1.0)))
+    assert planner._window is not window, "a new goal gets a new path"
