@@ -53,6 +53,11 @@ class MPPIPlanner:
         self._window = None
         self.last = None
 
+    def close(self) -> None:
+        """End the noise worker thread (a planner copy left running would hold it forever)."""
+        if self.optimizer.noise is not None:
+            self.optimizer.noise.close()
+
     def reference_path(self, obs: Observation) -> np.ndarray:
         """The path given in the observation, else A* on the static map, else a straight line."""
         if len(obs.path):

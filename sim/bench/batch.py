@@ -38,14 +38,19 @@ def run_one(task: tuple) -> dict:
     scenario_name, planner_name, run, seed, tracks, keep = task
     sc = _scenario(scenario_name)
     episode = sc.episode(seed, stream(seed, run, "scenario"))
+    planner = None
     try:
-        result = run_episode(episode, make_planner(planner_name), make_tracks(tracks), run, seed,
-                             _config(), record=keep)
+        planner = make_planner(planner_name)
+        result = run_episode(episode, planner, make_tracks(tracks), run, seed, _config(),
+                             record=keep)
     except Exception as exc:  # one planner crash must not lose the batch: it is a result
         import traceback
 
         return _error_record(scenario_name, planner_name, run, seed, tracks, exc,
                              traceback.format_exc())
+    finally:
+        if planner is not None and hasattr(planner, "close"):
+            planner.close()
     result.update(planner=planner_name, run=run, tracks=tracks)
     if not keep:
         result["trajectory"] = result["pedestrian_tracks"] = None

@@ -108,6 +108,13 @@ class _Run:
         return branch
 
 
+def _close(run: "_Run | None") -> None:
+    """Let a counterfactual's planner release what it holds (a noise thread, say)."""
+    if run is not None and hasattr(run.planner, "close"):
+        run.planner.close()
+    return None
+
+
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
                 cfg: EpisodeConfig | None = None, record: bool = True, observer=None) -> dict:
     """Run one episode to success, collision or timeout; returns its metrics (see metrics.py).
@@ -151,9 +158,9 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
             counterfactual_planner_s += branch.planner_s[-1]
             if abs(cmd.v - cf.v) > RESPONSE_DV_MPS or abs(cmd.w - cf.w) > RESPONSE_DW_RPS:
                 response_s = world.t - first_sight_s
-                branch = None
+                branch = _close(branch)
             elif world.t - first_sight_s > cfg.counterfactual_horizon_s:
-                branch = None
+                branch = _close(branch)
             else:
                 branch.advance(cf)
         rec.step(world, cmd)
@@ -168,6 +175,7 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
             outcome = "success"
             break
 
+    branch = _close(branch)
     result = rec.finish(outcome, world, first_sight_s, response_s)
     planner_s = np.array(main.planner_s)
     wall = time.perf_counter() - wall0
