@@ -128,9 +128,3 @@ class LocalCostmap:
         ys = self.origin[1] + (np.arange(self.n) + 0.5) * self.res
         gx, gy = np.meshgrid(xs, ys)
         return static_map.occupied_at(gx, gy)
-
-    def lethal_grid(self) -> OccupancyGrid:
-        """The current window as an occupancy grid (for path search and viewing)."""
-        data = np.where(self.distance <= 0.0, OCCUPIED, 0).astype(np.uint8)
-        x0, y0 = self.origin if self.origin else (0.0, 0.0)
-        return OccupancyGrid(x0, y0, self.res, data)
