@@ -41,6 +41,12 @@ sim:
     mount_yaw_rad: 0.0
 
 planner:
+  limits:                         # one set for DO-MPPI, MPPI, DWA and MPC (§2.3; chassis accels)
+    v_min_mps: -0.1
+    v_max_mps: 0.8
+    w_max_rps: 1.0
+    accel_mps2: 1.5
+    yaw_accel_rps2: 3.0
   optimizer:                      # Table 1 of the paper, then Nav2 MPPI's defaults
     samples: 2000                 # K
     steps: 30                     # T
@@ -49,11 +55,6 @@ planner:
     gamma: 0.005                  # control cost; Nav2's γ/λ (0.015/0.3) at λ = 0.1
     v_std_mps: 0.2
     w_std_rps: 0.4
-    v_min_mps: -0.1               # kinematic limits (§2.3)
-    v_max_mps: 0.8
-    w_max_rps: 1.0
-    accel_max_mps2: 1.5
-    yaw_accel_max_rps2: 3.0
     collision_cost: 100000.0      # C_collision
   path_align: {enabled: true, weight: 3.0, offset_from_furthest: 20, trajectory_point_step: 4}
   path_follow: {enabled: true, weight: 5.0, offset_from_furthest: 6}
@@ -92,11 +93,6 @@ planner:
   path: {window_points: 100, spacing_m: 0.05}
   footprint: {length_m: 0.60, width_m: 0.50}
   dwa:                            # baseline, tuned on `static`, then frozen
-    v_min_mps: -0.1
-    v_max_mps: 0.8
-    w_max_rps: 1.0
-    accel_mps2: 1.5
-    yaw_accel_rps2: 3.0
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
     v_samples: 11
     w_samples: 21
@@ -114,11 +110,6 @@ planner:
     steps: 15                     # N × dt_s = 1.5 s, the MPPI horizon
     dt_s: 0.1
     solve_every_s: 0.1
-    v_min_mps: -0.1
-    v_max_mps: 0.8
-    w_max_rps: 1.0
-    accel_mps2: 1.5
-    yaw_accel_rps2: 3.0
     track_weight: 1.0
     heading_weight: 0.5
     du_weight: 0.5

@@ -14,6 +14,18 @@ from dompi.config import param
 
 
 @dataclass(frozen=True)
+class LimitsParams:
+    """The kinematic limits every planner here obeys, DO-MPPI and the baselines alike (§2.3:
+    v ∈ [−0.1, 0.8] m/s, ω ∈ [−1.0, 1.0] rad/s; accelerations: the chassis', see sim.robot)."""
+
+    v_min_mps: float = param(-0.1)
+    v_max_mps: float = param(0.8, gt=0.0)
+    w_max_rps: float = param(1.0, gt=0.0)
+    accel_mps2: float = param(1.5, gt=0.0)
+    yaw_accel_rps2: float = param(3.0, gt=0.0)
+
+
+@dataclass(frozen=True)
 class OptimizerParams:
     samples: int = param(2000, ge=1)                   # K
     steps: int = param(30, ge=2)                       # T
@@ -22,11 +34,6 @@ class OptimizerParams:
     gamma: float = param(0.005, ge=0.0)                # control cost: Nav2's γ/λ = 0.015/0.3 at λ = 0.1
     v_std_mps: float = param(0.2, gt=0.0)              # σ_v (Nav2 vx_std)
     w_std_rps: float = param(0.4, gt=0.0)              # σ_ω (Nav2 wz_std)
-    v_min_mps: float = param(-0.1)
-    v_max_mps: float = param(0.8, gt=0.0)
-    w_max_rps: float = param(1.0, gt=0.0)
-    accel_max_mps2: float = param(1.5, gt=0.0)         # the chassis' limits (sim.robot)
-    yaw_accel_max_rps2: float = param(3.0, gt=0.0)
     collision_cost: float = param(100000.0, gt=0.0)    # C_collision
 
 
@@ -133,11 +140,6 @@ class PathParams:
 class DWAParams:
     """The DWA baseline (services/planner/baselines/dwa.py); tuned on `static`, then frozen."""
 
-    v_min_mps: float = param(-0.1)
-    v_max_mps: float = param(0.8, gt=0.0)
-    w_max_rps: float = param(1.0, gt=0.0)
-    accel_mps2: float = param(1.5, gt=0.0)
-    yaw_accel_rps2: float = param(3.0, gt=0.0)
     window_s: float = param(0.25, gt=0.0)             # how far ahead the window reaches
     v_samples: int = param(11, ge=2)
     w_samples: int = param(21, ge=2)
@@ -160,11 +162,6 @@ class MPCParams:
     steps: int = param(15, ge=2)                      # N: with dt_s, the same 1.5 s as DO-MPPI
     dt_s: float = param(0.1, gt=0.0)
     solve_every_s: float = param(0.1, gt=0.0)
-    v_min_mps: float = param(-0.1)
-    v_max_mps: float = param(0.8, gt=0.0)
-    w_max_rps: float = param(1.0, gt=0.0)
-    accel_mps2: float = param(1.5, gt=0.0)
-    yaw_accel_rps2: float = param(3.0, gt=0.0)
     track_weight: float = param(1.0, ge=0.0)
     heading_weight: float = param(0.5, ge=0.0)
     du_weight: float = param(0.5, ge=0.0)
@@ -199,6 +196,7 @@ class ServiceParams:
 
 @dataclass(frozen=True)
 class PlannerParams:
+    limits: LimitsParams = param(LimitsParams())
     optimizer: OptimizerParams = param(OptimizerParams())
     path_align: PathAlignParams = param(PathAlignParams())
     path_follow: PathFollowParams = param(PathFollowParams())

@@ -20,7 +20,7 @@ from numba import njit, prange
 
 from dompi.planning import Command, Observation
 
-from ..params import DWAParams, load_params
+from ..params import DWAParams, PlannerParams, load_params
 
 
 @njit(parallel=True, cache=True)
@@ -53,22 +53,24 @@ def _clearances(x0, y0, th0, vs, ws, steps, dt, pts, hl, hw):
 class DWA:
     name = "dwa"
 
-    def __init__(self, params: DWAParams | None = None):
-        self.p = params or load_params().dwa
+    def __init__(self, params: PlannerParams | None = None):
+        params = params or load_params()
+        self.p: DWAParams = params.dwa
+        self.lim = params.limits
 
     def reset(self, rng: np.random.Generator) -> None:
         self._progress = 0
 
     def plan(self, obs: Observation) -> Command:
-        p = self.p
+        p, lim = self.p, self.lim
         x, y, th = (float(v) for v in obs.pose)
         if math.hypot(obs.goal.x - x, obs.goal.y - y) <= obs.goal.tolerance:
             return Command(0.0, 0.0, {"status": "goal reached"})
         v0, w0 = (float(v) for v in obs.velocity)
-        vs = np.linspace(max(p.v_min_mps, v0 - p.accel_mps2 * p.window_s),
-                         min(p.v_max_mps, v0 + p.accel_mps2 * p.window_s), p.v_samples)
-        ws = np.linspace(max(-p.w_max_rps, w0 - p.yaw_accel_rps2 * p.window_s),
-                         min(p.w_max_rps, w0 + p.yaw_accel_rps2 * p.window_s), p.w_samples)
+        vs = np.linspace(max(lim.v_min_mps, v0 - lim.accel_mps2 * p.window_s),
+                         min(lim.v_max_mps, v0 + lim.accel_mps2 * p.window_s), p.v_samples)
+        ws = np.linspace(max(-lim.w_max_rps, w0 - lim.yaw_accel_rps2 * p.window_s),
+                         min(lim.w_max_rps, w0 + lim.yaw_accel_rps2 * p.window_s), p.w_samples)
         V, W = (a.ravel() for a in np.meshgrid(vs, ws))
         pts = self._returns(obs, x, y)
         steps = max(1, int(round(p.sim_time_s / p.sim_dt_s)))
@@ -84,7 +86,7 @@ class DWA:
         heading = np.abs(np.arctan2(np.sin(bearing), np.cos(bearing)))
         cost = (p.obstacle_weight / np.maximum(clear, 1e-3) + p.path_weight * d_path
                 + p.goal_weight * d_goal + p.heading_weight * heading
-                + p.speed_weight * (p.v_max_mps - V))
+                + p.speed_weight * (lim.v_max_mps - V))
         cost[clear <= p.safety_margin_m] = np.inf
         if not np.isfinite(cost).any():
             return Command(0.0, 0.0, {"status": "no admissible velocity"})

@@ -21,14 +21,16 @@ import numpy as np
 
 from dompi.planning import Command, Observation
 
-from ..params import MPCParams, load_params
+from ..params import MPCParams, PlannerParams, load_params
 
 
 class MPC:
     name = "mpc"
 
-    def __init__(self, params: MPCParams | None = None):
-        self.p = params or load_params().mpc
+    def __init__(self, params: PlannerParams | None = None):
+        params = params or load_params()
+        self.p: MPCParams = params.mpc
+        self.lim = params.limits
         self._build()
         self.failures = 0
         self.solves = 0
@@ -36,7 +38,7 @@ class MPC:
     # ------------------------------------------------------------------ the problem, once
 
     def _build(self) -> None:
-        p = self.p
+        p, lim = self.p, self.lim
         N, M = p.steps, p.obstacle_slots
         opti = ca.Opti()
         X = opti.variable(3, N + 1)
@@ -61,8 +63,8 @@ class MPC:
             k4 = f(xk + p.dt_s * k3, uk)
             opti.subject_to(X[:, k + 1] == xk + p.dt_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
             du = uk - (u_prev if k == 0 else U[:, k - 1])
-            opti.subject_to(opti.bounded(-p.accel_mps2 * p.dt_s, du[0], p.accel_mps2 * p.dt_s))
-            opti.subject_to(opti.bounded(-p.yaw_accel_rps2 * p.dt_s, du[1], p.yaw_accel_rps2 * p.dt_s))
+            opti.subject_to(opti.bounded(-lim.accel_mps2 * p.dt_s, du[0], lim.accel_mps2 * p.dt_s))
+            opti.subject_to(opti.bounded(-lim.yaw_accel_rps2 * p.dt_s, du[1], lim.yaw_accel_rps2 * p.dt_s))
             e = X[:2, k + 1] - ref[:2, k]
             cost += p.track_weight * ca.sumsqr(e) + p.du_weight * ca.sumsqr(du)
             cost += p.heading_weight * (1 - ca.cos(X[2, k + 1] - ref[2, k]))
@@ -70,8 +72,8 @@ class MPC:
                 d2 = ca.sumsqr(X[:2, k + 1] - obst[:2, m])
                 opti.subject_to(d2 >= (obst[2, m] + r_robot) ** 2 - S[m, k])
             cost += p.slack_weight * ca.sumsqr(S[:, k])
-        opti.subject_to(opti.bounded(p.v_min_mps, U[0, :], p.v_max_mps))
-        opti.subject_to(opti.bounded(-p.w_max_rps, U[1, :], p.w_max_rps))
+        opti.subject_to(opti.bounded(lim.v_min_mps, U[0, :], lim.v_max_mps))
+        opti.subject_to(opti.bounded(-lim.w_max_rps, U[1, :], lim.w_max_rps))
         opti.subject_to(ca.vec(S) >= 0)
         opti.minimize(cost)
         opti.solver("ipopt", {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
@@ -146,7 +148,7 @@ class MPC:
         self._progress += int(np.argmin(np.hypot(seg[:, 0] - x, seg[:, 1] - y)))
         rest = path[self._progress:]
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rest, axis=0).T))])
-        want = self.p.v_max_mps * self.p.dt_s * np.arange(1, self.p.steps + 1)
+        want = self.lim.v_max_mps * self.p.dt_s * np.arange(1, self.p.steps + 1)
         d = np.diff(rest, axis=0)
         if len(d):
             heading = np.unwrap(np.append(np.arctan2(d[:, 1], d[:, 0]), np.arctan2(d[-1, 1], d[-1, 0])))

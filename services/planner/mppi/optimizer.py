@@ -61,9 +61,10 @@ class Optimizer:
         self.params = params
         o = params.optimizer
         self.o = o
+        self.lim = lim = params.limits
         goal_m = params.goal.threshold_to_consider_m
         critics = [
-            ConstraintCritic(params.constraint, o.v_min_mps, o.v_max_mps, o.w_max_rps),
+            ConstraintCritic(params.constraint, lim.v_min_mps, lim.v_max_mps, lim.w_max_rps),
             GoalCritic(params.goal),
             GoalAngleCritic(params.goal_angle),
             PathAlignCritic(params.path_align, goal_m),
@@ -93,9 +94,9 @@ class Optimizer:
 
     def _rollout(self, state, velocity, nominal, noise, controls, trajectories, headings,
                  kernel=rollout) -> None:
-        o = self.o
+        o, lim = self.o, self.lim
         kernel(state, float(velocity[0]), float(velocity[1]), nominal, noise, o.model_dt_s,
-               o.v_min_mps, o.v_max_mps, o.w_max_rps, o.accel_max_mps2, o.yaw_accel_max_rps2,
+               lim.v_min_mps, lim.v_max_mps, lim.w_max_rps, lim.accel_mps2, lim.yaw_accel_rps2,
                controls, trajectories, headings)
 
     def cycle(self, state, velocity, path, goal, goal_distance, costmap_distance,
@@ -138,8 +139,8 @@ class Optimizer:
                                critic_ms, {})
         nominal = self.nominal + weighted_noise(mppi_weights(costs, o.temperature), eps)
         nominal = self._smooth(nominal)
-        nominal[:, 0] = np.clip(nominal[:, 0], o.v_min_mps, o.v_max_mps)
-        nominal[:, 1] = np.clip(nominal[:, 1], -o.w_max_rps, o.w_max_rps)
+        nominal[:, 0] = np.clip(nominal[:, 0], self.lim.v_min_mps, self.lim.v_max_mps)
+        nominal[:, 1] = np.clip(nominal[:, 1], -self.lim.w_max_rps, self.lim.w_max_rps)
         t_upd = time.perf_counter()
         v, w = float(nominal[0, 0]), float(nominal[0, 1])
         # Every sample meeting a person is no reason to stop in their way: the weights still
