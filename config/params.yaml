@@ -158,3 +158,24 @@ tracker:
     max_coast_s: 1.0
     moving_speed_mps: 0.15
     duplicate_distance_m: 0.35
+
+base_bridge:
+  can:
+    interface: socketcan          # env CAN_INTERFACE overrides; slcan in the sim
+    channel: can0                 # env CAN_CHANNEL overrides; socket://127.0.0.1:PORT or a pty path
+    bitrate: 500000
+    slcan_sleep_after_open_s: 0.0
+    reopen_s: 1.0
+    dbc: firmware/can/chassis.dbc
+  limits:                         # what the bridge will ever command (the chassis clamps again)
+    v_min_mps: -0.5
+    v_max_mps: 1.0
+    w_max_rps: 1.5
+  command_rate_hz: 50.0           # motion command every 20 ms (AgileX protocol V2)
+  cmd_timeout_s: 0.25             # cmd_vel older than this => zero velocity
+  feedback_timeout_s: 0.2         # no chassis frame this long => link "silent"
+  state_rate_hz: 10.0
+  mode_retry_s: 0.5
+  track_width_m: 0.55             # effective skid-steer track, as in firmware/core/params.c
+  max_odom_step_m: 0.5
+  imu_timeout_s: 0.1

@@ -123,6 +123,8 @@ class Node:
         self._stopping = False
         self._thread: threading.Thread | None = None
         self._lock = threading.Lock()  # guards declarations made from other threads
+        self._extra_counters: dict[str, Callable[[], dict]] = {}
+        self._on_close: list[Callable[[], None]] = []
 
     # ------------------------------------------------------------------ connection
 
@@ -385,9 +387,18 @@ class Node:
 
     # ------------------------------------------------------------------ introspection
 
+    def add_counters(self, name: str, provider: Callable[[], dict]) -> None:
+        """A service's own counters (CAN errors, device drops), reported with the node's."""
+        self._extra_counters[name] = provider
+
+    def on_close(self, callback: Callable[[], None]) -> None:
+        """Run before the session closes (stop a device thread, release a port)."""
+        self._on_close.append(callback)
+
     def counters(self) -> dict:
         """Per-topic subscription counters, publish counts and timer overruns, as plain data."""
         return {
+            **{name: provider() for name, provider in self._extra_counters.items()},
             "node": self.name,
             "subscriptions": {s.topic: asdict(s.counters) for s in self._subs},
             "published": dict(self._published),
@@ -404,6 +415,12 @@ class Node:
         self.stop()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=2.0)
+        callbacks, self._on_close = self._on_close, []
+        for callback in callbacks:
+            try:
+                callback()
+            except Exception as exc:  # noqa: BLE001 - shutdown must go on
+                self.log.warning("close hook failed: %s", exc)
         with self._lock:
             session, self._session = self._session, None
             if session is None:

@@ -1,0 +1,172 @@
+"""The bridge's logic without Zenoh or a bus: what to send, what a received frame means, and
+how healthy the link is. The service feeds it frames and clock readings."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import can
+
+from dompi.msgs import BaseState, Odometry
+
+from .odometry import WheelOdometry
+from .params import BaseBridgeParams
+from .protocol import ChassisProtocol, FrameError, Imu, MotionState, SystemState, WheelTravel
+
+# SocketCAN error-frame classes (linux/can/error.h), carried in the error frame's identifier.
+CAN_ERR_CRTL = 0x004       # controller problems; data[1] says which
+CAN_ERR_BUSOFF = 0x040
+CAN_ERR_RESTARTED = 0x100
+CAN_ERR_CRTL_RX_PASSIVE = 0x10
+CAN_ERR_CRTL_TX_PASSIVE = 0x20
+
+
+@dataclass
+class BridgeCounters:
+    rx_frames: int = 0
+    rx_malformed: int = 0      # our feedback identifiers that did not decode
+    rx_foreign: int = 0        # identifiers that are not chassis feedback
+    error_frames: int = 0
+    bus_off_events: int = 0
+    tx_frames: int = 0
+    tx_errors: int = 0
+    bus_reopens: int = 0
+    stale_commands: int = 0    # command periods sent as zero because cmd_vel was old
+    mode_requests: int = 0
+    odom_resets: int = 0
+    last_error: str = field(default="")
+
+
+class BaseBridge:
+    def __init__(self, params: BaseBridgeParams, protocol: ChassisProtocol | None = None):
+        self.p = params
+        self.protocol = protocol or ChassisProtocol(params.can.dbc)
+        self.counters = BridgeCounters()
+        self.odometry = WheelOdometry(params.track_width_m, params.max_odom_step_m, params.imu_timeout_s)
+        self._cmd = (0.0, 0.0)
+        self._cmd_time = -math.inf
+        self._counter = 0
+        self._last_feedback = -math.inf
+        self._last_mode_request = -math.inf
+        self._bus_open = False
+        self._error_state = ""          # "", "error_passive" or "bus_off"
+        self._error_time = -math.inf
+        self.system: SystemState | None = None
+
+    # ------------------------------------------------------------------ commands out
+
+    def on_cmd_vel(self, v: float, w: float, now: float) -> None:
+        self._cmd = (v, w)
+        self._cmd_time = now
+
+    def clamped(self, v: float, w: float) -> tuple[float, float]:
+        lim = self.p.limits
+        return min(max(v, lim.v_min_mps), lim.v_max_mps), min(max(w, -lim.w_max_rps), lim.w_max_rps)
+
+    def command_frame(self, now: float) -> can.Message:
+        """The motion command for this period: the latest cmd_vel if fresh, else zero."""
+        if now - self._cmd_time > self.p.cmd_timeout_s:
+            v, w = 0.0, 0.0
+            if self._cmd_time > -math.inf:
+                self.counters.stale_commands += 1
+        else:
+            v, w = self.clamped(*self._cmd)
+        frame = self.protocol.motion_command(v, w, self._counter)
+        self._counter = (self._counter + 1) & 0xFF
+        return frame
+
+    def startup_frames(self, now: float) -> list[can.Message]:
+        """Take control: CAN mode, then clear latched faults (never the e-stop)."""
+        self._last_mode_request = now
+        self.counters.mode_requests += 1
+        return [self.protocol.control_mode_request("can"), self.protocol.fault_clear(True, False)]
+
+    def maintenance_frames(self, now: float) -> list[can.Message]:
+        """Re-take control when the chassis reports standby (it restarted or was switched)."""
+        if self.system is not None and self.system.control_mode != "can" \
+                and now - self._last_mode_request >= self.p.mode_retry_s:
+            return self.startup_frames(now)
+        return []
+
+    # ------------------------------------------------------------------ feedback in
+
+    def on_frame(self, msg: can.Message, now: float) -> Odometry | None:
+        """Account for one received frame; an Odometry when it advanced the pose."""
+        self.counters.rx_frames += 1
+        if msg.is_error_frame:
+            self._on_error_frame(msg, now)
+            return None
+        try:
+            fb = self.protocol.decode(msg)
+        except FrameError as exc:
+            self.counters.rx_malformed += 1
+            self.counters.last_error = str(exc)
+            return None
+        if fb is None:
+            self.counters.rx_foreign += 1
+            return None
+        self._last_feedback = now
+        if self._error_state == "error_passive" and now - self._error_time > 1.0:
+            self._error_state = ""
+        if isinstance(fb, SystemState):
+            self.system = fb
+        elif isinstance(fb, MotionState):
+            self.odometry.on_motion(fb.v, fb.w, now)
+        elif isinstance(fb, Imu):
+            self.odometry.on_imu(fb.yaw, fb.yaw_rate, fb.gyro_ok, now)
+        elif isinstance(fb, WheelTravel):
+            resets = self.odometry.resets
+            moved = self.odometry.on_travel(fb.left_mm, fb.right_mm, now)
+            self.counters.odom_resets += self.odometry.resets - resets
+            if moved:
+                o = self.odometry
+                return Odometry(stamp=msg.timestamp or time.time(), x=o.x, y=o.y, theta=o.theta, v=o.v, w=o.w)
+        return None
+
+    def _on_error_frame(self, msg: can.Message, now: float) -> None:
+        self.counters.error_frames += 1
+        cls = msg.arbitration_id
+        data = bytes(msg.data) + bytes(8)
+        if cls & CAN_ERR_BUSOFF:
+            self.counters.bus_off_events += 1
+            self._error_state, self._error_time = "bus_off", now
+        elif cls & CAN_ERR_RESTARTED:
+            self._error_state = ""
+        elif cls & CAN_ERR_CRTL and data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE):
+            self._error_state, self._error_time = "error_passive", now
+        self.counters.last_error = f"error frame class 0x{cls:03x}"
+
+    # ------------------------------------------------------------------ link
+
+    def set_bus_open(self, is_open: bool) -> None:
+        if is_open and not self._bus_open:
+            self._error_state = ""
+        self._bus_open = is_open
+
+    def bus_needs_reopen(self) -> bool:
+        return self._error_state == "bus_off"
+
+    def link(self, now: float) -> str:
+        if not self._bus_open:
+            return "down"
+        if self._error_state:
+            return self._error_state
+        if now - self._last_feedback > self.p.feedback_timeout_s:
+            return "silent"
+        return "ok"
+
+    def base_state(self, now: float) -> BaseState:
+        s = self.system
+        link = self.link(now)
+        fresh = s is not None and link in ("ok", "error_passive")
+        return BaseState(
+            control_mode=s.control_mode if fresh else "unknown",
+            estop=bool(s and s.vehicle_state == "estop"),
+            fault_bits=s.fault_bits if s else 0,
+            battery_v=min(max(s.battery_v, 0.0), 100.0) if s else 0.0,
+            can_link=link,
+            rx_errors=self.counters.rx_malformed + self.counters.error_frames,
+            tx_errors=self.counters.tx_errors,
+        )

@@ -1,0 +1,108 @@
+"""``python -m services.base_bridge``: cmd_vel in, CAN motion commands out at 50 Hz; chassis
+feedback in, odom and base/state out. The link and the logic live in bus_link.py and bridge.py."""
+
+from __future__ import annotations
+
+import queue
+import sys
+import time
+from dataclasses import asdict
+
+from dompi.msgs import CmdVel
+from dompi.node import Node, run_service
+
+from .bridge import BaseBridge
+from .bus_link import BusLink
+from .params import BaseBridgeParams
+from .protocol import fault_names
+
+
+class BaseBridgeService:
+    def __init__(self, node: Node, params: BaseBridgeParams):
+        self.node = node
+        self.p = params
+        self.bridge = BaseBridge(params)
+        self._opened = queue.SimpleQueue()
+        self.link = BusLink(params.can, node.log, on_open=lambda: self._opened.put(True),
+                            throttle_s=node.config.node.log_throttle_s)
+        self._last_link = None
+        self._last_faults = 0
+        self._next_state = 0.0
+        node.subscribe("cmd_vel", CmdVel, self.on_cmd_vel, depth=4)
+        node.timer(1.0 / params.command_rate_hz, self.on_period)
+        node.add_counters("can", self.can_counters)
+        node.on_close(self.close)
+        self.link.start()
+
+    def on_cmd_vel(self, msg: CmdVel) -> None:
+        self.bridge.on_cmd_vel(msg.v, msg.w, time.monotonic())
+
+    def _send(self, frame) -> None:
+        if self.link.send(frame):
+            self.bridge.counters.tx_frames += 1
+        self.bridge.counters.tx_errors = self.link.tx_errors
+
+    def on_period(self) -> None:
+        now = time.monotonic()
+        while True:
+            try:
+                self._opened.get_nowait()
+            except queue.Empty:
+                break
+            self.bridge.set_bus_open(True)
+            for frame in self.bridge.startup_frames(now):
+                self._send(frame)
+        self.bridge.set_bus_open(self.link.is_open)
+        while True:
+            try:
+                msg, t = self.link.frames.get_nowait()
+            except queue.Empty:
+                break
+            odom = self.bridge.on_frame(msg, t)
+            if odom is not None:
+                self.node.publish("odom", odom)
+        if self.bridge.bus_needs_reopen():
+            self.bridge.counters.bus_reopens += 1
+            self.bridge.set_bus_open(False)
+            self.link.request_reopen()
+        if self.link.is_open:
+            for frame in self.bridge.maintenance_frames(now):
+                self._send(frame)
+            self._send(self.bridge.command_frame(now))
+        self._report(now)
+
+    def _report(self, now: float) -> None:
+        link = self.bridge.link(now)
+        if link != self._last_link:
+            if link == "ok":
+                self.node.log.info("chassis link ok")
+            elif self._last_link is not None:
+                self.node.log.warning("chassis link %s%s", link,
+                                      f" (no feedback for {self.p.feedback_timeout_s:g} s)" if link == "silent" else "")
+        faults = self.bridge.system.fault_bits if self.bridge.system else 0
+        if faults != self._last_faults:
+            self.node.log.warning("chassis faults: %s", ", ".join(fault_names(faults)) or "none")
+            self._last_faults = faults
+        if link != self._last_link or now >= self._next_state:
+            self.node.publish("base/state", self.bridge.base_state(now))
+            self._next_state = now + 1.0 / self.p.state_rate_hz
+        self._last_link = link
+
+    def can_counters(self) -> dict:
+        c = asdict(self.bridge.counters)
+        c.update(bus=self.link.describe, opens=self.link.opens, link_rx_errors=self.link.rx_errors,
+                 odom_resets=self.bridge.odometry.resets)
+        return c
+
+    def close(self) -> None:
+        now = time.monotonic()
+        self.bridge.on_cmd_vel(0.0, 0.0, -1e9)  # stale: the parting command is zero
+        self.link.stop([self.bridge.command_frame(now), self.bridge.protocol.control_mode_request("standby")])
+
+
+def main() -> int:
+    return run_service("base_bridge", "base_bridge", BaseBridgeParams, BaseBridgeService)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
