@@ -9,6 +9,10 @@ enum { TX_SYSTEM, TX_MOTION, TX_IMU };
 
 static float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 static float absf(float x) { return x < 0.0f ? -x : x; }
+static float approach(float from, float to, float step)
+{
+    return to > from + step ? from + step : (to < from - step ? from - step : to);
+}
 
 static int16_t to_scaled16(float x, float scale)
 {
@@ -250,11 +254,20 @@ void chassis_tick(chassis_t *c, const chassis_inputs_t *in, uint32_t now_ms, cha
             pid_reset(&c->pid[i]);
             c->stall_ms[i] = 0u;
         }
+        c->ramp[0] = measured.left_rad_s;      /* re-enabling starts from where the wheels are */
+        c->ramp[1] = measured.right_rad_s;
         out->enable = 0;
     } else {
-        wheel_speeds_t sp = kinematics_inverse(&c->params, c->target_v, c->target_w);
+        /* a stale command brakes to zero under speed control before the drivers go off, so
+         * the wheels are already still when the timeout cuts them */
+        int stale = command_watchdog_expired(&c->watchdog, now_ms, c->params.command_stale_ms);
+        wheel_speeds_t sp = stale ? (wheel_speeds_t){0.0f, 0.0f}
+                                  : kinematics_inverse(&c->params, c->target_v, c->target_w);
+        float step = (stale ? c->params.quick_stop_rad_s2 : c->params.max_wheel_accel_rad_s2) * dt;
+        c->ramp[0] = approach(c->ramp[0], sp.left_rad_s, step);
+        c->ramp[1] = approach(c->ramp[1], sp.right_rad_s, step);
         for (int i = 0; i < WHEELS; i++) {
-            float setpoint = i < 2 ? sp.left_rad_s : sp.right_rad_s;
+            float setpoint = i < 2 ? c->ramp[0] : c->ramp[1];
             out->duty[i] = pid_step(&c->pid[i], setpoint, c->wheel_speed[i], dt);
         }
         out->enable = 1;

@@ -8,10 +8,13 @@ void chassis_default_params(chassis_params_t *p)
     p->max_wheel_speed_rad_s = 20.0f;
     p->max_linear_mps = 1.2f;
     p->max_angular_rad_s = 2.5f;
-    p->pid_kp = 0.08f;
-    p->pid_ki = 1.2f;
+    p->max_wheel_accel_rad_s2 = 30.0f;   /* 2.5 m/s² at the rim */
+    p->quick_stop_rad_s2 = 70.0f;        /* 6 m/s²: stopped from 1 m/s in 0.17 s */
+    p->pid_kp = 0.2f;
+    p->pid_ki = 6.0f;
     p->pid_kd = 0.0f;
     p->pid_feedforward = 1.0f / 20.0f;
+    p->command_stale_ms = 150u;
     p->command_timeout_ms = 500u;
     p->speed_window_ms = 10u;
     p->stall_duty = 0.6f;

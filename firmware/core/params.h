@@ -11,10 +11,13 @@ typedef struct {
     float max_wheel_speed_rad_s;   /* wheel speed at full duty and nominal battery */
     float max_linear_mps;          /* commands are clamped to these */
     float max_angular_rad_s;
+    float max_wheel_accel_rad_s2;  /* setpoint ramp in normal driving */
+    float quick_stop_rad_s2;       /* setpoint ramp when the command went stale (CiA 402 quick stop) */
     float pid_kp;                  /* duty per rad/s of wheel-speed error */
     float pid_ki;                  /* duty per rad of accumulated error */
     float pid_kd;                  /* duty per rad/s² */
     float pid_feedforward;         /* duty per rad/s of setpoint */
+    uint32_t command_stale_ms;     /* no motion command for this long => brake to zero speed */
     uint32_t command_timeout_ms;   /* no motion command for this long => motors off */
     uint32_t speed_window_ms;      /* encoder speed is measured over this window */
     float stall_duty;              /* |duty| above this ... */

@@ -122,7 +122,12 @@ static void command_watchdog_stops_the_wheels(void)
     mode(CONTROL_MODE_CAN);
     drive(0.8f, 0.0f, 1000u);
     CHECK(plant.wheel_rad_s[0] > 5.0);
-    plant_run(&plant, &core, &now, 499u, &in);       /* last command at now-20: still within 500 ms */
+    plant_run(&plant, &core, &now, 380u, &in);       /* stale after 150 ms: quick stop */
+    CHECK(fabs(plant.wheel_rad_s[0]) < 0.2);
+    chassis_status_t early;
+    chassis_get_status(&core, &early);
+    CHECK(early.motors_enabled);                     /* 400 ms: still holding zero speed */
+    plant_run(&plant, &core, &now, 119u, &in);
     chassis_status_t st;
     chassis_get_status(&core, &st);
     CHECK(!st.motors_enabled);                       /* 519 ms since the last command */

@@ -1,0 +1,54 @@
+"""Wheel travel to pose: int32 wrap, IMU heading, restarts."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from services.base_bridge.odometry import WheelOdometry, wrap_int32_delta
+
+I32 = st.integers(-(2**31), 2**31 - 1)
+
+
+@given(I32, st.integers(-100_000, 100_000))
+def test_int32_delta_survives_the_wrap(old, step):
+    new = (old + step + 2**31) % 2**32 - 2**31      # what an int32 counter would read
+    assert wrap_int32_delta(new, old) == step
+
+
+def test_straight_then_turn_with_wheels_only():
+    o = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    o.on_travel(2**31 - 500, 2**31 - 500, 0.0)      # starts near the wrap
+    for k in range(1, 11):                            # 10 x 100 mm straight, crossing the wrap
+        o.on_travel(2**31 - 500 + 100 * k - (2**32 if 100 * k > 499 else 0),
+                    2**31 - 500 + 100 * k - (2**32 if 100 * k > 499 else 0), 0.02 * k)
+    assert (o.x, o.y, o.theta) == pytest.approx((1.0, 0.0, 0.0), abs=1e-9)
+    base_l, base_r = 2**31 - 500 + 1000 - 2**32, 2**31 - 500 + 1000 - 2**32
+    quarter = math.pi / 2 * 0.25                     # a quarter turn on the spot: ±r·θ per side
+    o.on_travel(base_l - round(quarter * 1000), base_r + round(quarter * 1000), 0.3)
+    assert o.theta == pytest.approx(math.pi / 2, abs=2e-3)
+    assert (o.x, o.y) == pytest.approx((1.0, 0.0), abs=1e-3)
+
+
+def test_imu_yaw_wins_over_slipping_wheels():
+    o = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    o.on_imu(0.0, 0.0, True, 0.0)
+    o.on_travel(0, 0, 0.0)
+    o.on_imu(0.1, 1.0, True, 0.02)
+    o.on_travel(0, 200, 0.02)                         # wheels claim 0.4 rad; the gyro saw 0.1
+    assert o.theta == pytest.approx(0.1)
+    o.on_imu(0.2, 1.0, False, 0.04)                   # gyro lost: the wheels take over
+    o.on_travel(0, 300, 0.2)
+    assert o.theta == pytest.approx(0.1 + 0.2)
+
+
+def test_a_travel_jump_is_a_chassis_restart_not_a_teleport():
+    o = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    o.on_travel(5000, 5000, 0.0)
+    o.on_travel(5100, 5100, 0.02)
+    assert o.on_travel(0, 0, 0.04) is False           # the chassis rebooted: travel back to 0
+    o.on_travel(100, 100, 0.06)
+    assert o.x == pytest.approx(0.2) and o.resets == 1
