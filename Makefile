@@ -16,6 +16,7 @@ demo: $(STAMP)
 	$(VENV)/bin/dompi demo --rerun demo.rrd
 
 test: $(STAMP)
+	bash scripts/install-arm-toolchain
 	$(PY) -m pytest
 
 bench: $(STAMP)
@@ -23,3 +24,4 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis demo.rrd
+	$(MAKE) -C firmware clean

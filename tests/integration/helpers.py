@@ -1,4 +1,4 @@
-"""Helper processes for the integration tests: `pub`, `sub`, `garbage` and `idle` roles.
+"""Helper processes for the integration tests (`pub`, `sub`, `garbage`, `idle`, `cmd_pub`, ...).
 
 Each is a real dompi process talking to the router named by DOMPI_ROUTER, as a service would.
 """
@@ -136,7 +136,31 @@ def walker_scans() -> None:
     node.spin()
 
 
+def cmd_pub(v: str, w: str, duration_s: str = "1e9") -> None:
+    """cmd_vel at 20 Hz for ``duration_s``, then silence (the process stays, like a hung planner);
+    prints the wall time of the last publication."""
+    from dompi.msgs import CmdVel
+
+    node = Node("cmd_pub")
+    t0 = time.monotonic()
+    state = {"done": False}
+
+    def tick() -> None:
+        if state["done"]:
+            return
+        if time.monotonic() - t0 >= float(duration_s):
+            state["done"] = True
+            print(f"stopped {state['last']:.6f}", flush=True)
+            return
+        node.publish("cmd_vel", CmdVel(v=float(v), w=float(w)))
+        state["last"] = time.time()
+
+    node.timer(0.05, tick)
+    print("ready", flush=True)
+    node.spin()
+
+
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
     {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
-     "kinematic_base": kinematic_base, "walker_scans": walker_scans}[role](*args)
+     "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub}[role](*args)
