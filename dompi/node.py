@@ -125,6 +125,8 @@ class Node:
         self._lock = threading.Lock()  # guards declarations made from other threads
         self._extra_counters: dict[str, Callable[[], dict]] = {}
         self._on_close: list[Callable[[], None]] = []
+        self._posted = 0
+        self._posted_errors = 0
 
     # ------------------------------------------------------------------ connection
 
@@ -316,9 +318,23 @@ class Node:
         self._run_due_timers()
         self._answer_stats_queries()
 
-    def _drain(self, sub: Subscription | None) -> None:
+    def call_soon(self, fn: Callable[[], None]) -> None:
+        """Run ``fn`` on the dispatch thread as soon as it is free: how a device thread (a serial
+        port, a CAN bus) hands its data to the node without polling and without locks."""
+        self._wake.put(fn)
+
+    def _drain(self, sub) -> None:
         # A wake-up names the subscription that got data; its deque may already be empty when an
-        # earlier wake-up drained it, and None is only a nudge from stop().
+        # earlier wake-up drained it, and None is only a nudge from stop(). A callable was posted.
+        if sub is not None and not isinstance(sub, Subscription):
+            try:
+                sub()
+                self._posted += 1
+            except Exception as exc:
+                self._posted_errors += 1
+                self._throttle.warning("posted", f"posted call failed: {type(exc).__name__}: {exc}",
+                                       exc_info=True)
+            return
         while sub is not None and sub.queue:
             try:
                 payload, self.arrival_time = sub.queue.popleft()
@@ -406,6 +422,7 @@ class Node:
                 {"period_s": t.period_s, "ticks": t.ticks, "overruns": t.overruns, "errors": t.errors}
                 for t in self._timers
             ],
+            "posted": {"calls": self._posted, "errors": self._posted_errors},
         }
 
     # ------------------------------------------------------------------ shutdown

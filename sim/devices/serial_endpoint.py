@@ -102,15 +102,45 @@ class SerialEndpoint:
 
     def _run_pty(self) -> None:
         while not self._stop.is_set():
-            ready, _, _ = select.select([self._master], [], [], 0.1)
-            if not ready:
+            master = self._master
+            if master is None:                 # unplugged: wait for the replug
+                self._stop.wait(0.05)
                 continue
             try:
-                data = os.read(self._master, 4096)
-            except OSError:
+                ready, _, _ = select.select([master], [], [], 0.1)
+                data = os.read(master, 4096) if ready else b""
+            except (OSError, ValueError):
                 continue
             if data:
                 self.on_bytes(data)
+
+    def replug_pty(self, down_s: float) -> None:
+        """Unplug the pty (the driver's port dies, the path disappears), plug a new one in at
+        the same path after ``down_s`` seconds, as a USB adapter pulled and pushed back does."""
+        link = self._link
+        with self._lock:
+            master, slave, self._master, self._slave = self._master, self._slave, None, None
+        for fd in (master, slave):
+            if fd is not None:
+                os.close(fd)
+        if link is not None and link.is_symlink():
+            link.unlink()
+        log.info("%s: pty unplugged", self.name)
+
+        def plug_back() -> None:
+            if self._stop.wait(down_s):
+                return
+            m, s = os.openpty()
+            tty.setraw(s)
+            tty.setraw(m)
+            link.symlink_to(os.ttyname(s))
+            with self._lock:
+                self._master, self._slave = m, s
+            self.connections += 1
+            log.info("%s: pty plugged back at %s", self.name, link)
+            self.on_connect()
+
+        threading.Thread(target=plug_back, daemon=True).start()
 
     # ------------------------------------------------------------------ common
 

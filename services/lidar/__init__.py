@@ -1,0 +1,1 @@
+"""Lidar service: the SLAMTEC RPLIDAR A2 on its serial byte protocol, one Scan per revolution."""
