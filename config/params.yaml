@@ -179,3 +179,20 @@ base_bridge:
   track_width_m: 0.55             # effective skid-steer track, as in firmware/core/params.c
   max_odom_step_m: 0.5
   imu_timeout_s: 0.1
+
+lidar:                            # the RPLIDAR A2 service (services/lidar)
+  port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)
+  baudrate: 115200                # A2M8 (the A2M12 runs at 256000)
+  scan_mode: auto                 # express when the firmware has it (>= 1.17), else standard
+  motor_pwm: 660                  # Slamtec's default duty, through the accessory board
+  frame_id: base_link             # scans are published in the robot frame
+  mount_x_m: 0.0                  # the lidar's position and 0° direction on the robot
+  mount_y_m: 0.0
+  mount_yaw_rad: 0.0
+  beams: 0                        # 0: one beam per sample of a revolution (800 express, 200 standard)
+  range_min_m: 0.15
+  range_max_m: 12.0
+  timeout_s: 1.0                  # a request's answer
+  data_timeout_s: 1.0             # no scan bytes for this long => reconnect
+  retry_s: 1.0
+  health_retries: 3

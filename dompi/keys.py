@@ -36,6 +36,11 @@ def key(topic: str, robot: str | None = None) -> str:
     return f"{PREFIX}/{robot}/{topic}"
 
 
+def stats_pattern(robot: str | None = None) -> str:
+    """Every node's stats queryable on ``robot``: ``dompi/<robot>/stats/*``."""
+    return key("stats/any", robot).rsplit("/", 1)[0] + "/*"
+
+
 def health_key(service: str, robot: str | None = None) -> str:
     """Liveliness token key of a service: ``dompi/<robot>/health/<service>``."""
     return key(f"health/{service}", robot)

@@ -193,6 +193,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("services.tracker.bench", absolute=True))
 
+    p = bsub.add_parser("lidar", help="RPLIDAR revolution decoding and scan building, per revolution")
+    p.add_argument("--json", metavar="FILE", default="results/bench_lidar.json")
+    p.set_defaults(func=_call("services.lidar.bench", absolute=True))
+
     p = bsub.add_parser("sim", help="speed of the simulator and of the harness",
                         description="Time one world step with 5 pedestrians and an 800-beam scan, "
                                     "and the harness's share of an episode with a planner that "

@@ -7,6 +7,9 @@ import statistics
 import time
 from collections import deque
 
+import zenoh
+
+from .. import keys
 from ..msgs import Message
 from ..node import Node
 from .topics import type_for
@@ -42,6 +45,34 @@ class RateMeter:
         }
 
 
+DROP_WORDS = ("damaged", "dropped", "short", "malformed", "resync", "bad", "failures", "stalls")
+
+
+def publisher_drops(session, robot: str, topic: str, timeout_s: float = 0.3) -> str:
+    """What the nodes publishing ``topic`` say they dropped before publishing (a lidar's damaged
+    revolutions, resynchronised bytes), from their stats queryables; "" when none answer."""
+    parts = []
+    try:
+        replies = list(session.get(keys.stats_pattern(robot), timeout=timeout_s))
+    except zenoh.ZError:          # no answer is not an error for hz
+        return ""
+    for reply in replies:
+        if reply.ok is None:
+            continue
+        try:
+            stats = json.loads(reply.ok.payload.to_bytes())
+        except ValueError:
+            continue
+        if topic not in stats.get("published", {}):
+            continue
+        drops = {f"{k}": v for group in stats.values() if isinstance(group, dict)
+                 for k, v in group.items() if isinstance(v, int) and not isinstance(v, bool)
+                 and any(w in k for w in DROP_WORDS)}
+        if drops:
+            parts.append(f"{stats.get('node', '?')}: " + " ".join(f"{k} {v}" for k, v in sorted(drops.items())))
+    return " | ".join(parts)
+
+
 def format_report(r: dict, dropped: int) -> str:
     return (
         f"average rate: {r['rate_hz']:.3f} Hz | min {r['period_min_s']:.4f} s "
@@ -56,7 +87,9 @@ def run(args) -> int:
     meter = RateMeter(args.window)
 
     def on_msg(msg: Message) -> None:
-        meter.add(time.monotonic(), time.time() - msg.stamp)
+        # the time the sample reached this process, not when the handler ran: the stats query
+        # below holds the dispatch thread for a moment, and must not show up as jitter
+        meter.add(node.arrival_time, node.arrival_time - msg.stamp)
 
     sub = node.subscribe(args.topic, type_for(args.topic), on_msg, depth=1000)
     started = time.monotonic()
@@ -66,7 +99,9 @@ def run(args) -> int:
         if report is None:
             print(f"no messages on {sub.key} yet", flush=True)
         else:
-            print(format_report(report, sub.counters.dropped_decode), flush=True)
+            line = format_report(report, sub.counters.dropped_decode)
+            drops = publisher_drops(node.session, node.robot, args.topic)
+            print(line + (f" | publisher {drops}" if drops else ""), flush=True)
         if args.duration and time.monotonic() - started >= args.duration:
             node.stop()
 

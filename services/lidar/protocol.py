@@ -261,24 +261,43 @@ def capsule_sync_ok(b0: int, b1: int) -> bool:
     return (b0 >> 4) == 0xA and (b1 >> 4) == 0x5
 
 
+def decode_capsules(raw: np.ndarray):
+    """Vectorised over an N×84 uint8 array: (ok, start_q6, new_scan, dist_q2 N×32, offset_q3
+    N×32), ``ok`` false where the sync nibbles or the checksum are wrong."""
+    sync = ((raw[:, 0] >> 4) == 0xA) & ((raw[:, 1] >> 4) == 0x5)
+    cs = (raw[:, 0] & 0xF) | ((raw[:, 1] & 0xF) << 4)
+    ok = sync & (np.bitwise_xor.reduce(raw[:, 2:], axis=1) == cs)
+    word = raw[:, 2].astype(np.uint16) | (raw[:, 3].astype(np.uint16) << 8)
+    cab = raw[:, 4:].reshape(-1, CABINS, 5).astype(np.uint16)
+    n = raw.shape[0]
+    da = np.empty((n, CAPSULE_SAMPLES), np.uint16)
+    da[:, 0::2] = cab[:, :, 0] | (cab[:, :, 1] << 8)
+    da[:, 1::2] = cab[:, :, 2] | (cab[:, :, 3] << 8)
+    off = np.empty((n, CAPSULE_SAMPLES), np.uint16)
+    off[:, 0::2] = cab[:, :, 4] & 0xF
+    off[:, 1::2] = cab[:, :, 4] >> 4
+    off |= (da & 0x3) << 4
+    return ok, (word & 0x7FFF).astype(np.int64), (word & 0x8000) != 0, da & 0xFFFC, off
+
+
 def decode_capsule(b: bytes) -> Capsule:
     if len(b) != CAPSULE_BYTES:
         raise ProtocolError(f"capsule is 84 bytes, got {len(b)}")
     if not capsule_sync_ok(b[0], b[1]):
         raise ProtocolError(f"capsule sync nibbles {b[0] >> 4:x}{b[1] >> 4:x}, expected a5")
-    cs = (b[0] & 0xF) | ((b[1] & 0xF) << 4)
-    if capsule_checksum(b[2:]) != cs:
+    ok, start, new, dist, off = decode_capsules(np.frombuffer(b, np.uint8).reshape(1, CAPSULE_BYTES))
+    if not ok[0]:
         raise ProtocolError("capsule checksum mismatch")
-    word = b[2] | (b[3] << 8)
-    cab = np.frombuffer(b, np.uint8, count=CABINS * 5, offset=4).reshape(CABINS, 5).astype(np.uint16)
-    da = np.empty(CAPSULE_SAMPLES, np.uint16)
-    da[0::2] = cab[:, 0] | (cab[:, 1] << 8)
-    da[1::2] = cab[:, 2] | (cab[:, 3] << 8)
-    off = np.empty(CAPSULE_SAMPLES, np.uint16)
-    off[0::2] = cab[:, 4] & 0xF
-    off[1::2] = cab[:, 4] >> 4
-    off |= (da & 0x3) << 4
-    return Capsule(word & 0x7FFF, bool(word & 0x8000), da & 0xFFFC, off)
+    return Capsule(int(start[0]), bool(new[0]), dist[0], off[0])
+
+
+def interpolate_capsules(start_q6: np.ndarray, offset_q3: np.ndarray) -> np.ndarray:
+    """Sample angles (q6, float) of capsules 0..N-2 from the start angles of 0..N-1: each
+    capsule's 32 samples spread evenly up to its successor's start, less their offsets
+    (``offset_q3``: (N-1)×32, the offsets of capsules 0..N-2)."""
+    diff = np.mod(start_q6[1:] - start_q6[:-1], FULL_CIRCLE_Q6)
+    nominal = start_q6[:-1, None] + diff[:, None] * (_K32 / CAPSULE_SAMPLES)
+    return np.mod(nominal - offset_q3 * 8.0, FULL_CIRCLE_Q6)
 
 
 def capsule_points(prev: Capsule, cur: Capsule) -> tuple[np.ndarray, np.ndarray]:

@@ -2,7 +2,10 @@
 
 The RPLIDAR measures clockwise from its own 0°; the robot frame is counter-clockwise. Each point
 is placed with the mounting yaw and position, then binned by its robot-frame bearing into evenly
-spaced beams (the nearest return wins a bin; a bin without one is +inf)."""
+spaced beams (the nearest return wins a bin). The device's sample grid drifts against the beams
+(the motor is never exactly at its rate), which leaves a bin empty where two samples straddle it;
+such a bin takes the nearer sample within 3/4 of a beam spacing. A bin with no sample that close
+(a real dropout) is +inf."""
 
 from __future__ import annotations
 
@@ -34,9 +37,17 @@ class ScanBuilder:
         rho = np.hypot(x, y)
         bearing = np.arctan2(y, x)
         inc = 2.0 * math.pi / n
-        idx = np.floor((bearing + math.pi) / inc + 0.5).astype(np.int64) % n
+        f = (bearing + math.pi) / inc
+        primary = np.floor(f + 0.5).astype(np.int64)
+        idx = primary % n
         ranges = np.full(n, np.inf)
         np.minimum.at(ranges, idx, rho)
+        # the other neighbouring bin of each sample, if it is empty and the sample close enough
+        other = np.where(f >= primary, primary + 1, primary - 1)
+        near = np.abs(f - other) <= 0.75
+        fill = np.full(n, np.inf)
+        np.minimum.at(fill, other[near] % n, rho[near])
+        ranges = np.where(np.isinf(ranges), fill, ranges)
         intensities = np.zeros(n, np.float32)
         hit = np.isfinite(ranges)
         if hit.any():

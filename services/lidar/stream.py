@@ -140,37 +140,54 @@ class StandardStream:
 
 class ExpressStream:
     """EXPRESS_SCAN (legacy capsuled) mode: 84-byte capsules, each decoded once its successor
-    has arrived (the successor's start angle closes the interpolation)."""
+    has arrived (the successor's start angle closes the interpolation). Every whole capsule in
+    hand is checked and decoded in one vectorised pass."""
 
     def __init__(self):
         self.counters = StreamCounters()
         self.revs = RevolutionAssembler(self.counters)
         self._buf = bytearray()
-        self._prev: P.Capsule | None = None
+        self._prev: tuple[int, np.ndarray, np.ndarray] | None = None   # start, dist, offset
 
     def feed(self, data: bytes) -> list[Revolution]:
         self.counters.bytes += len(data)
         self._buf += data
         out: list[Revolution] = []
         while len(self._buf) >= P.CAPSULE_BYTES:
-            try:
-                cap = P.decode_capsule(bytes(self._buf[: P.CAPSULE_BYTES]))
-            except P.ProtocolError:
+            n = len(self._buf) // P.CAPSULE_BYTES
+            raw = np.frombuffer(bytes(self._buf[: n * P.CAPSULE_BYTES]), np.uint8).reshape(n, P.CAPSULE_BYTES)
+            ok, start, new_scan, dist, offset = P.decode_capsules(raw)
+            good = n if ok.all() else int(np.argmin(ok))
+            if good:
+                new = np.flatnonzero(new_scan[:good])
+                lo = 0
+                for cut in list(new) + [good]:
+                    if cut > lo:
+                        out += self._take(start[lo:cut], dist[lo:cut], offset[lo:cut])
+                    if cut < good:                          # a new scan began: no predecessor
+                        self.revs.reset()
+                        self._prev = (int(start[cut]), dist[cut], offset[cut])
+                        lo = cut + 1
+                del self._buf[: good * P.CAPSULE_BYTES]
+            if good < n:
                 self._resync()
-                continue
-            del self._buf[: P.CAPSULE_BYTES]
-            if cap.new_scan:
-                self.revs.reset()
-                self._prev = cap
-                continue
-            if self._prev is not None:
-                angle_q6, dist_q2 = P.capsule_points(self._prev, cap)
-                self.counters.samples += P.CAPSULE_SAMPLES
-                dist = dist_q2 / 4.0
-                quality = np.where(dist_q2 > 0, 47, 0).astype(np.uint8)
-                out += self.revs.add(angle_q6 / 64.0, dist, quality)
-            self._prev = cap
         return out
+
+    def _take(self, start, dist, offset) -> list[Revolution]:
+        if self._prev is None:
+            self._prev = (int(start[0]), dist[0], offset[0])
+            start, dist, offset = start[1:], dist[1:], offset[1:]
+            if not len(start):
+                return []
+        p_start, p_dist, p_off = self._prev
+        starts = np.concatenate(([p_start], start))
+        dists = np.concatenate((p_dist[None], dist[:-1]))
+        offs = np.concatenate((p_off[None], offset[:-1]))
+        self._prev = (int(start[-1]), dist[-1], offset[-1])
+        angle_q6 = P.interpolate_capsules(starts, offs).ravel()
+        d = dists.ravel()
+        self.counters.samples += len(d)
+        return self.revs.add(angle_q6 / 64.0, d / 4.0, np.where(d > 0, 47, 0).astype(np.uint8))
 
     def _resync(self) -> None:
         """Drop bytes up to the next plausible capsule start; the capsule before the damage has

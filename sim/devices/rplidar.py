@@ -91,7 +91,7 @@ class RplidarEmulator:
         self.source = source or FixedRoom()
         self.info = P.DeviceInfo(self.p.model, self.p.firmware, self.p.hardware, serial_hex)
         self.health = P.Health(P.HEALTH_GOOD, 0)
-        self._health_until_reset = False
+        self._health_resets_left = 0
         self.rng = np.random.default_rng(seed)
         self.endpoint = SerialEndpoint(self._on_bytes, self._on_connect, name="rplidar")
         self.counters = collections.Counter()
@@ -143,12 +143,12 @@ class RplidarEmulator:
         else:
             self.endpoint.drop_client()
 
-    def set_health(self, status: int, code: int = 0, until_reset: bool = True) -> None:
+    def set_health(self, status: int, code: int = 0, clear_after_resets: int = 1) -> None:
         """A health warning or error; an error stops scanning, and the device refuses to scan
-        again until it is reset (``until_reset``) or the fault is cleared."""
+        until ``clear_after_resets`` resets have cleared it (0: until set_health clears it)."""
         with self._lock:
             self.health = P.Health(status, code)
-            self._health_until_reset = until_reset
+            self._health_resets_left = clear_after_resets
             if status == P.HEALTH_ERROR:
                 self._mode = None
 
@@ -185,9 +185,10 @@ class RplidarEmulator:
         elif cmd == P.RESET:
             self._mode = None
             self._pwm = 0
-            if self._health_until_reset:
-                self.health = P.Health(P.HEALTH_GOOD, 0)
-                self._health_until_reset = False
+            if self._health_resets_left:
+                self._health_resets_left -= 1
+                if not self._health_resets_left:
+                    self.health = P.Health(P.HEALTH_GOOD, 0)
             threading.Timer(0.003, self.endpoint.write, args=(BANNER,)).start()
         elif cmd == P.GET_INFO:
             self._reply(P.TYPE_INFO, P.encode_info(self.info))
