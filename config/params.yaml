@@ -39,6 +39,14 @@ sim:
     mount_x_m: 0.0
     mount_y_m: 0.0
     mount_yaw_rad: 0.0
+  service:                        # python -m sim: the world on the wall clock (dompi up --sim)
+    scenario: crossing_walk       # a name in sim/scenarios/ or a YAML path
+    seed: 0                       # which episode of the scenario
+    step_hz: 100.0
+    truth_hz: 20.0
+    chassis: tcp:127.0.0.1:5760   # the simulated chassis' SLCAN adapter (tcp:HOST:PORT or pty:PATH)
+    lidar: tcp:127.0.0.1:5761     # the RPLIDAR emulator (tcp:HOST:PORT or pty:PATH)
+    hold_until_goal: true         # people wait for the first goal
 
 planner:
   limits:                         # one set for DO-MPPI, MPPI, DWA and MPC (§2.3; chassis accels)
@@ -123,6 +131,7 @@ planner:
   service:
     variant: do_mppi              # or mppi (no dynamic critic)
     rate_hz: 20.0                 # cmd_vel rate
+    plan_on_perception: true      # plan at once on fresh tracks; the timer keeps the rest
     odom_timeout_s: 0.2           # older inputs mean a zero command and the reason
     tracks_timeout_s: 0.5
     scan_timeout_s: 0.5
@@ -179,6 +188,9 @@ base_bridge:
   track_width_m: 0.55             # effective skid-steer track, as in firmware/core/params.c
   max_odom_step_m: 0.5
   imu_timeout_s: 0.1
+  cmd_source: planner             # the moment its liveliness token vanishes, command zero
+  state_file: ""                  # odometry checkpoint so a restarted bridge keeps the odom frame
+  state_max_age_s: 3600.0
 
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)

@@ -192,9 +192,10 @@ def _apply_env(raw: dict, env: Mapping[str, str], sources: dict) -> None:
         if not name.startswith(_ENV_PREFIX):
             continue
         parts = name[len(_ENV_PREFIX):].lower().split("__")
-        if len(parts) != 2 or not all(parts):
-            raise ConfigError(f"{name}: overrides are named DOMPI__<SECTION>__<KEY>")
-        section, key = parts
+        if len(parts) < 2 or not all(parts):
+            raise ConfigError(f"{name}: overrides are named DOMPI__<SECTION>__<KEY> "
+                              "(DOMPI__<SECTION>__<GROUP>__<KEY> inside a group)")
+        section, *groups, key = parts
         if section not in SECTIONS:
             raise ConfigError(f"{name}: unknown section {section!r} (known: {', '.join(SECTIONS)})")
         try:
@@ -204,8 +205,14 @@ def _apply_env(raw: dict, env: Mapping[str, str], sources: dict) -> None:
         target = raw.setdefault(section, {}) or {}
         if not isinstance(target, dict):
             raise ConfigError(f"{name}: section {section} is not a mapping in the file")
-        target[key] = value
         raw[section] = target
+        for g in groups:
+            inner = target.setdefault(g, {}) or {}
+            if not isinstance(inner, dict):
+                raise ConfigError(f"{name}: {section}.{g} is not a group")
+            target[g] = inner
+            target = inner
+        target[key] = value
         sources[section] = f"{name} / params.yaml"
 
 

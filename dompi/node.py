@@ -127,6 +127,8 @@ class Node:
         self._on_close: list[Callable[[], None]] = []
         self._posted = 0
         self._posted_errors = 0
+        self._watches: list[tuple[str, Callable[[bool], None]]] = []
+        self._watch_subs: list = []
 
     # ------------------------------------------------------------------ connection
 
@@ -183,6 +185,8 @@ class Node:
             self._session = session
             for sub in self._subs:
                 self._declare_subscriber(sub)
+            for service, on_change in self._watches:
+                self._declare_watch(service, on_change)
             self._token = session.liveliness().declare_token(keys.health_key(self.name, self.robot))
             self._stats_queryable = session.declare_queryable(
                 keys.key(f"stats/{self.name}", self.robot)
@@ -318,6 +322,24 @@ class Node:
         self._run_due_timers()
         self._answer_stats_queries()
 
+    def watch_liveliness(self, service: str, on_change: Callable[[bool], None]) -> None:
+        """Call ``on_change(alive)`` on the dispatch thread when ``service``'s liveliness token
+        appears or vanishes (a killed process's token goes within milliseconds: its session
+        dies with it). Tokens alive before the call are reported too."""
+        self._watches.append((service, on_change))
+        with self._lock:
+            if self._session is not None:
+                self._declare_watch(service, on_change)
+
+    def _declare_watch(self, service: str, on_change: Callable[[bool], None]) -> None:
+        def on_sample(sample: zenoh.Sample) -> None:   # Zenoh's thread: hand over, nothing else
+            alive = sample.kind == zenoh.SampleKind.PUT
+            self._wake.put(lambda: on_change(alive))
+
+        sub = self._session.liveliness().declare_subscriber(
+            keys.health_key(service, self.robot), on_sample, history=True)
+        self._watch_subs.append(sub)
+
     def call_soon(self, fn: Callable[[], None]) -> None:
         """Run ``fn`` on the dispatch thread as soon as it is free: how a device thread (a serial
         port, a CAN bus) hands its data to the node without polling and without locks."""
@@ -446,11 +468,12 @@ class Node:
                 if sub.zenoh_subscriber is not None:
                     sub.zenoh_subscriber.undeclare()
                     sub.zenoh_subscriber = None
-            for entity in (self._stats_queryable, self._token, *self._publishers.values()):
+            for entity in (self._stats_queryable, self._token, *self._publishers.values(), *self._watch_subs):
                 if entity is not None:
                     entity.undeclare()
             self._stats_queryable = self._token = None
             self._publishers.clear()
+            self._watch_subs.clear()
         session.close()
         self.log.info("closed")
 
@@ -476,6 +499,11 @@ def run_service(name: str, section: str, params_cls: type, build: Callable, adju
     if adjust is not None:
         params = adjust(params)
     node = Node(name, cfg)
-    build(node, params)
+    try:
+        build(node, params)
+    except UserError as exc:          # a device that cannot be served, a missing scenario
+        log.error("%s", exc)
+        node.close()
+        return 2
     node.spin()
     return 0

@@ -183,13 +183,17 @@ class LocalPlan(Message):
 
 @message
 class CmdVel(Message):
-    """Body-frame velocity command: forward speed ``v`` (m/s) and yaw rate ``w`` (rad/s)."""
+    """Body-frame velocity command: forward speed ``v`` (m/s) and yaw rate ``w`` (rad/s).
+
+    ``source_stamp`` is the stamp of the newest perception input the command was planned from
+    (the tracks', i.e. their scan's; 0 when none), so scan-to-command latency is measurable."""
 
     TOPIC = "cmd_vel"
     stamp: float = f64(**_STAMP)
     seq: int = i64(**_SEQ)
     v: float = f64(0.0, **_SPEED)
     w: float = f64(0.0, **_SPEED)
+    source_stamp: float = f64(0.0, 0.0, 1e10)
 
 
 @message

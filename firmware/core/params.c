@@ -8,7 +8,7 @@ void chassis_default_params(chassis_params_t *p)
     p->max_wheel_speed_rad_s = 20.0f;
     p->max_linear_mps = 1.2f;
     p->max_angular_rad_s = 2.5f;
-    p->max_wheel_accel_rad_s2 = 30.0f;   /* 2.5 m/s² at the rim */
+    p->max_wheel_accel_rad_s2 = 50.0f;   /* 4.25 m/s² at the rim: the planner asks for less; stops need it */
     p->quick_stop_rad_s2 = 70.0f;        /* 6 m/s²: stopped from 1 m/s in 0.17 s */
     p->pid_kp = 0.2f;
     p->pid_ki = 6.0f;

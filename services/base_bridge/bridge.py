@@ -35,6 +35,7 @@ class BridgeCounters:
     bus_reopens: int = 0
     stale_commands: int = 0    # command periods sent as zero because cmd_vel was old
     mode_requests: int = 0
+    source_losses: int = 0     # the cmd_vel publisher's liveliness token vanished
     odom_resets: int = 0
     last_error: str = field(default="")
 
@@ -60,6 +61,11 @@ class BaseBridge:
     def on_cmd_vel(self, v: float, w: float, now: float) -> None:
         self._cmd = (v, w)
         self._cmd_time = now
+
+    def source_lost(self) -> None:
+        """The cmd_vel publisher died: its last command is void now, not after the timeout."""
+        self._cmd_time = -math.inf
+        self.counters.source_losses += 1
 
     def clamped(self, v: float, w: float) -> tuple[float, float]:
         lim = self.p.limits

@@ -2,7 +2,12 @@
 
 Heading comes from the IMU's filtered yaw while it is fresh and the gyro is healthy, otherwise
 from the wheel travel difference over the effective skid-steer track. Integration uses the
-mid-point heading of each step."""
+mid-point heading of each step.
+
+A checkpoint (pose plus the chassis counters it belongs to) lets a restarted bridge continue the
+same odom frame: the chassis kept counting while the bridge was down, so the first frame after the
+restart closes the gap in one step. A chassis that restarted too (counters back near zero) keeps
+the pose and starts counting afresh."""
 
 from __future__ import annotations
 
@@ -33,6 +38,19 @@ class WheelOdometry:
         self._imu_yaw: float | None = None
         self._imu_stamp = -math.inf
         self._imu_yaw_at_last: float | None = None
+        self._resume: dict | None = None
+        self.resumed = ""                  # how the last checkpoint was taken up, for the log
+
+    def checkpoint(self) -> dict | None:
+        if self._last is None:
+            return None
+        return {"x": self.x, "y": self.y, "theta": self.theta, "left_mm": self._last[0],
+                "right_mm": self._last[1], "imu_yaw": self._imu_yaw_at_last}
+
+    def resume(self, state: dict, max_gap_m: float = 2.0) -> None:
+        """Continue from ``state`` (a :meth:`checkpoint`) at the next travel frame."""
+        self.x, self.y, self.theta = float(state["x"]), float(state["y"]), float(state["theta"])
+        self._resume = dict(state, max_gap_m=max_gap_m)
 
     def on_imu(self, yaw: float, yaw_rate: float, gyro_ok: bool, now: float) -> None:
         if gyro_ok:
@@ -47,6 +65,23 @@ class WheelOdometry:
     def on_travel(self, left_mm: int, right_mm: int, now: float) -> bool:
         """Integrate one travel frame; False when it only (re)set the baseline."""
         imu_fresh = self._imu_yaw is not None and now - self._imu_stamp <= self.imu_timeout
+        if self._resume is not None:
+            r, self._resume = self._resume, None
+            dl = wrap_int32_delta(left_mm, int(r["left_mm"])) / 1000.0
+            dr = wrap_int32_delta(right_mm, int(r["right_mm"])) / 1000.0
+            self._last = (left_mm, right_mm)
+            self._imu_yaw_at_last = self._imu_yaw if imu_fresh else None
+            if abs(dl) > r["max_gap_m"] or abs(dr) > r["max_gap_m"]:
+                self.resumed = "chassis counters restarted: pose kept, counting afresh"
+                self.resets += 1
+                return False
+            if imu_fresh and r.get("imu_yaw") is not None:
+                dtheta = wrap_angle(self._imu_yaw - float(r["imu_yaw"]))
+            else:
+                dtheta = (dr - dl) / self.track
+            self._integrate(dl, dr, dtheta)
+            self.resumed = f"continued the odom frame ({0.5 * (dl + dr):+.3f} m while away)"
+            return True
         if self._last is None:
             self._last = (left_mm, right_mm)
             self._imu_yaw_at_last = self._imu_yaw if imu_fresh else None
@@ -63,9 +98,12 @@ class WheelOdometry:
         else:
             dtheta = (dr - dl) / self.track
         self._imu_yaw_at_last = self._imu_yaw if imu_fresh else None
+        self._integrate(dl, dr, dtheta)
+        return True
+
+    def _integrate(self, dl: float, dr: float, dtheta: float) -> None:
         ds = 0.5 * (dl + dr)
         mid = self.theta + 0.5 * dtheta
         self.x += ds * math.cos(mid)
         self.y += ds * math.sin(mid)
         self.theta = wrap_angle(self.theta + dtheta)
-        return True

@@ -36,3 +36,6 @@ class BaseBridgeParams:
     track_width_m: float = param(0.55, gt=0.0)       # effective skid-steer track, as the firmware's
     max_odom_step_m: float = param(0.5, gt=0.0)      # a bigger jump in one frame is a chassis reset
     imu_timeout_s: float = param(0.1, gt=0.0)        # older IMU yaw => heading from the wheels
+    cmd_source: str = param("planner")               # its liveliness guards cmd_vel ("" = none)
+    state_file: str = param("")                      # odometry checkpoint ("" = none): a restart keeps the odom frame
+    state_max_age_s: float = param(3600.0, gt=0.0)   # an older checkpoint is ignored

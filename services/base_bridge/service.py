@@ -3,10 +3,13 @@ feedback in, odom and base/state out. The link and the logic live in bus_link.py
 
 from __future__ import annotations
 
+import json
+import os
 import queue
 import sys
 import time
 from dataclasses import asdict
+from pathlib import Path
 
 from dompi.msgs import CmdVel
 from dompi.node import Node, run_service
@@ -28,11 +31,52 @@ class BaseBridgeService:
         self._last_link = None
         self._last_faults = 0
         self._next_state = 0.0
+        self._resuming = False
+        self._load_checkpoint()
         node.subscribe("cmd_vel", CmdVel, self.on_cmd_vel, depth=4)
+        if params.cmd_source:
+            node.watch_liveliness(params.cmd_source, self.on_source)
         node.timer(1.0 / params.command_rate_hz, self.on_period)
         node.add_counters("can", self.can_counters)
         node.on_close(self.close)
         self.link.start()
+
+    def _load_checkpoint(self) -> None:
+        path = Path(self.p.state_file) if self.p.state_file else None
+        if path is None or not path.exists():
+            return
+        try:
+            state = json.loads(path.read_text())
+            age = time.time() - float(state["time"])
+            if age > self.p.state_max_age_s:
+                self.node.log.info("odometry checkpoint %s is %.0f s old: ignored", path, age)
+                return
+            self.bridge.odometry.resume(state)
+            self._resuming = True
+            self.node.log.info("odometry checkpoint %s: x %.2f y %.2f theta %.2f", path,
+                               state["x"], state["y"], state["theta"])
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            self.node.log.warning("odometry checkpoint %s unreadable (%s): starting at zero", path, exc)
+
+    def _save_checkpoint(self) -> None:
+        state = self.bridge.odometry.checkpoint()
+        if not self.p.state_file or state is None:
+            return
+        path = Path(self.p.state_file)
+        tmp = path.with_suffix(path.suffix + ".tmp")
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp.write_text(json.dumps(dict(state, time=time.time())))
+            os.replace(tmp, path)
+        except OSError as exc:
+            self.node.warn_throttled("checkpoint", f"cannot write the odometry checkpoint {path}: {exc}")
+
+    def on_source(self, alive: bool) -> None:
+        if not alive:
+            self.bridge.source_lost()
+            self.node.log.warning("%s is gone: commanding zero now", self.p.cmd_source)
+            if self.link.is_open:
+                self._send(self.bridge.command_frame(time.monotonic()))
 
     def on_cmd_vel(self, msg: CmdVel) -> None:
         self.bridge.on_cmd_vel(msg.v, msg.w, time.monotonic())
@@ -59,6 +103,9 @@ class BaseBridgeService:
             except queue.Empty:
                 break
             odom = self.bridge.on_frame(msg, t)
+            if self._resuming and self.bridge.odometry.resumed:
+                self.node.log.info("odometry: %s", self.bridge.odometry.resumed)
+                self._resuming = False
             if odom is not None:
                 self.node.publish("odom", odom)
         if self.bridge.bus_needs_reopen():
@@ -86,6 +133,7 @@ class BaseBridgeService:
         if link != self._last_link or now >= self._next_state:
             self.node.publish("base/state", self.bridge.base_state(now))
             self._next_state = now + 1.0 / self.p.state_rate_hz
+            self._save_checkpoint()
         self._last_link = link
 
     def can_counters(self) -> dict:

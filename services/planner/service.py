@@ -44,7 +44,7 @@ class PlannerService:
         node.subscribe("scan", Scan, self.on_scan, depth=2)
         node.subscribe("tracks", Tracks, self.on_tracks, depth=2)
         node.subscribe("goal", Goal, self.on_goal, depth=4)
-        node.timer(1.0 / self.p.rate_hz, self.step)
+        self.timer = node.timer(1.0 / self.p.rate_hz, self.step)
 
     def on_odom(self, msg: Odometry) -> None:
         self.odom = msg
@@ -52,9 +52,19 @@ class PlannerService:
 
     def on_scan(self, msg: Scan) -> None:
         self.scan = msg
+        if self.p.plan_on_perception and not self.planner.dynamic:
+            self._plan_now()
 
     def on_tracks(self, msg: Tracks) -> None:
         self.tracks = msg
+        if self.p.plan_on_perception and self.planner.dynamic:
+            self._plan_now()
+
+    def _plan_now(self) -> None:
+        """Fresh perception is planned on at once, and the timer's next cycle moves a period on:
+        scan-to-command latency is then the tracker plus one cycle, not up to a period more."""
+        self.step()
+        self.timer.next_due = time.monotonic() + self.timer.period_s
 
     def on_goal(self, msg: Goal) -> None:
         self.goal = msg
@@ -102,7 +112,8 @@ class PlannerService:
             self.node.publish("plan", Path(poses=window.path.astype(np.float64)))
 
     def publish(self, v: float, w: float, status: str, t0: float) -> None:
-        self.node.publish("cmd_vel", CmdVel(v=v, w=w))
+        source = self.tracks if self.planner.dynamic else self.scan
+        self.node.publish("cmd_vel", CmdVel(v=v, w=w, source_stamp=source.stamp if source else 0.0))
         # the optimizer's result belongs in local_plan only when this cycle ran the optimizer
         last = self.planner.last if status in ("ok", "evading", "all samples collide") else None
         n = self.p.published_samples

@@ -24,6 +24,7 @@ from ..lidar import LidarModel, LidarParams
 from ..pedestrians import Crowd
 from ..robot import DiffDriveRobot, RobotParams
 from ..scenario import Episode
+from ..service_params import SimServiceParams
 from ..world import World
 from . import metrics
 
@@ -47,6 +48,7 @@ class EpisodeConfig:
     counterfactual_horizon_s: float = param(10.0, gt=0.0)
     robot: RobotParams = param(RobotParams())
     lidar: LidarParams = param(LidarParams())
+    service: SimServiceParams = param(SimServiceParams())
 
 
 def load_config() -> EpisodeConfig:

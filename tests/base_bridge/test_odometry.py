@@ -52,3 +52,28 @@ def test_a_travel_jump_is_a_chassis_restart_not_a_teleport():
     assert o.on_travel(0, 0, 0.04) is False           # the chassis rebooted: travel back to 0
     o.on_travel(100, 100, 0.06)
     assert o.x == pytest.approx(0.2) and o.resets == 1
+
+
+def test_a_checkpoint_continues_the_odom_frame_across_a_restart():
+    a = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    a.on_travel(1000, 1000, 0.0)
+    for k in range(1, 6):
+        a.on_travel(1000 + 100 * k, 1000 + 100 * k, 0.02 * k)     # 0.5 m straight
+    state = a.checkpoint()
+    b = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    b.resume(state)
+    assert b.on_travel(1500 + 800, 1500 + 800, 1.0) is True       # 0.8 m more while it was down
+    assert (b.x, b.y) == pytest.approx((1.3, 0.0)) and "continued" in b.resumed
+    b.on_travel(2400, 2400, 1.02)
+    assert b.x == pytest.approx(1.4)
+
+
+def test_a_checkpoint_after_a_chassis_restart_keeps_the_pose():
+    a = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    a.on_travel(0, 0, 0.0)
+    a.on_travel(400, 400, 0.02)
+    b = WheelOdometry(track_width_m=0.5, max_step_m=0.5, imu_timeout_s=0.1)
+    b.resume(dict(a.checkpoint(), left_mm=900_000, right_mm=900_000))   # counters from another life
+    assert b.on_travel(3, 3, 1.0) is False and b.x == pytest.approx(0.4)
+    b.on_travel(103, 103, 1.02)
+    assert b.x == pytest.approx(0.5) and "afresh" in b.resumed

@@ -58,6 +58,17 @@ def test_environment_errors_name_the_variable():
         config.load(env={"DOMPI__ZENOH__MODE": "router"})
     with pytest.raises(ConfigError, match="DOMPI__NOPE__X: unknown section"):
         config.load(env={"DOMPI__NOPE__X": "1"})
+
+
+def test_env_overrides_reach_inside_groups():
+    from services.base_bridge.params import BaseBridgeParams
+    cfg = config.load(env={"DOMPI__BASE_BRIDGE__CAN__CHANNEL": "socket://127.0.0.1:9",
+                           "DOMPI__BASE_BRIDGE__LIMITS__V_MAX_MPS": "0.5"})
+    p = cfg.section("base_bridge", BaseBridgeParams)
+    assert p.can.channel == "socket://127.0.0.1:9" and p.can.interface == "socketcan"
+    assert p.limits.v_max_mps == 0.5 and p.limits.w_max_rps == 1.5
+    with pytest.raises(ConfigError, match="base_bridge.command_rate_hz is not a group"):
+        config.load(env={"DOMPI__BASE_BRIDGE__COMMAND_RATE_HZ__X": "1"})
     with pytest.raises(ConfigError, match="DOMPI_ROUTER / params.yaml: zenoh.router must match"):
         config.load(env={"DOMPI_ROUTER": "127.0.0.1:7447"})
 

@@ -136,12 +136,12 @@ def walker_scans() -> None:
     node.spin()
 
 
-def cmd_pub(v: str, w: str, duration_s: str = "1e9") -> None:
+def cmd_pub(v: str, w: str, duration_s: str = "1e9", name: str = "cmd_pub") -> None:
     """cmd_vel at 20 Hz for ``duration_s``, then silence (the process stays, like a hung planner);
     prints the wall time of the last publication."""
     from dompi.msgs import CmdVel
 
-    node = Node("cmd_pub")
+    node = Node(name)
     t0 = time.monotonic()
     state = {"done": False}
 

@@ -134,6 +134,25 @@ def test_killed_bridge_lets_the_firmware_watchdog_stop_the_wheels(spawn, chassis
         bridge.close()
 
 
+def test_a_killed_planner_is_answered_by_zero_at_once_not_after_the_timeout(spawn, chassis):
+    bridge = start_bridge(spawn, chassis.adapter.endpoint.url)
+    planner = spawn("cmd_pub", "0.5", "0.0", "1e9", "planner")   # publishes as the planner would
+    try:
+        assert wait_until(lambda: chassis.wheel_speed() > 5.0, 30), bridge.stderr()
+        planner.popen.send_signal(signal.SIGKILL)
+        t_kill = time.time()
+        planner.popen.wait()
+        time.sleep(0.6)
+        cmds = list(chassis.commands)
+        first_zero = next(t for t, v, w in cmds if t > t_kill and v == 0.0)
+        print(f"planner kill -9 -> first zero command frame: {(first_zero - t_kill) * 1000:.0f} ms")
+        assert first_zero - t_kill < 0.15                       # not the 0.25 s cmd_vel timeout
+        assert "planner is gone" in bridge.stderr()
+    finally:
+        planner.close()
+        bridge.close()
+
+
 def test_silent_chassis_and_dropped_link_are_reported_and_recovered(spawn, chassis):
     bridge = start_bridge(spawn, chassis.adapter.endpoint.url)
     pub = spawn("cmd_pub", "0.2", "0.0")

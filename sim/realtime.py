@@ -1,0 +1,142 @@
+"""The world on the wall clock, standing in for the devices: the robot body moves as the
+simulated chassis' wheels drive it, the RPLIDAR emulator casts its rays into the same world, and
+people walk. Frames: the world is the scenario's; everything published is in ``odom``, the frame
+whose origin is the robot's start pose (where the base bridge's odometry starts)."""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import numpy as np
+
+from dompi.msgs import SimTruth
+from dompi.planning import Footprint
+
+from .devices.chassis import SimulatedChassis
+from .lidar import LidarModel, LidarParams, cast_rays
+from .pedestrians import Crowd
+from .robot import DiffDriveRobot, RobotParams
+from .scenario import Episode
+from .service_params import SimServiceParams  # noqa: F401  (re-exported)
+from .world import World
+
+
+class ChassisBody(DiffDriveRobot):
+    """The robot body, driven by the simulated chassis' wheels instead of a command."""
+
+    def __init__(self, params: RobotParams, chassis: SimulatedChassis, x: float, y: float, theta: float):
+        super().__init__(params, x, y, theta)
+        self.chassis = chassis
+
+    def step(self, v_cmd: float, w_cmd: float, dt: float) -> None:
+        v, w = self.chassis.body_velocity()
+        heading = self.theta + 0.5 * w * dt
+        self.x += v * math.cos(heading) * dt
+        self.y += v * math.sin(heading) * dt
+        self.theta = math.atan2(math.sin(self.theta + w * dt), math.cos(self.theta + w * dt))
+        self.v, self.w = v, w
+
+
+class OdomFrame:
+    """World ↔ odom: odom is the world seen from the robot's start pose."""
+
+    def __init__(self, start: tuple[float, float, float]):
+        self.x0, self.y0, self.th0 = start
+        self.c, self.s = math.cos(self.th0), math.sin(self.th0)
+
+    def point(self, x, y):
+        dx, dy = np.asarray(x) - self.x0, np.asarray(y) - self.y0
+        return self.c * dx + self.s * dy, -self.s * dx + self.c * dy
+
+    def vector(self, vx, vy):
+        return self.c * np.asarray(vx) + self.s * np.asarray(vy), -self.s * np.asarray(vx) + self.c * np.asarray(vy)
+
+    def pose(self, x, y, th):
+        ox, oy = self.point(x, y)
+        return float(ox), float(oy), math.atan2(math.sin(th - self.th0), math.cos(th - self.th0))
+
+    def world_point(self, x, y):
+        return self.x0 + self.c * x - self.s * y, self.y0 + self.s * x + self.c * y
+
+
+class WorldLidar:
+    """The emulator's range source: rays from the lidar's current world pose at the asked
+    angles, with the lidar model's noise and dropouts."""
+
+    def __init__(self, world: "RealTimeWorld", params: LidarParams, seed: int):
+        self.world = world
+        self.model = LidarModel(params)
+        self.p = params
+        self.rng = np.random.default_rng([seed, 1])
+        static = world.world.static
+        self.segments = static.segments.reshape(-1, 4)
+        self.circles = static.circle_array
+
+    def ranges(self, angles_rad: np.ndarray, t: float) -> np.ndarray:
+        pose, peds = self.world.snapshot
+        ox, oy, oth = self.model.origin(pose)
+        d, _ = cast_rays(ox, oy, angles_rad.astype(float) + oth, self.segments, self.circles, peds)
+        noise = self.rng.normal(size=len(d)) * self.p.noise_fraction * np.where(np.isfinite(d), d, 0.0)
+        r = d + noise
+        bad = (self.rng.random(len(d)) < self.p.dropout_probability) | ~np.isfinite(r)
+        return np.where(bad, np.inf, r)
+
+
+class RealTimeWorld:
+    """Steps the scenario's world at a fixed rate on the caller's clock."""
+
+    def __init__(self, episode: Episode, robot: RobotParams, chassis: SimulatedChassis, hold_until_goal: bool):
+        self.episode = episode
+        self.frame = OdomFrame(episode.start)
+        body = ChassisBody(robot, chassis, *episode.start)
+        self.footprint = Footprint(robot.length_m, robot.width_m)
+        self.world = World(episode.static, body, Crowd(episode.pedestrians), self.footprint)
+        self.ped_rng = np.random.default_rng([episode.seed, 3])
+        self.held = hold_until_goal
+        self.collisions = 0
+        self.min_gap = math.inf
+        self._lock = threading.Lock()
+        self.snapshot = self._snap()
+
+    def _snap(self):
+        w = self.world
+        peds = np.column_stack([w.crowd.pos, w.crowd.radius]).reshape(-1, 3) if len(w.crowd) else np.zeros((0, 3))
+        return (w.robot.pose, np.ascontiguousarray(peds, float))
+
+    def release(self) -> None:
+        """The goal arrived: people start walking (scenario time starts now)."""
+        self.held = False
+
+    def step(self, dt: float) -> None:
+        w = self.world
+        was = w.collided
+        if self.held:
+            w.robot.step(0.0, 0.0, dt)                      # the body still moves; time stands
+            w.ped_gaps = w.pedestrian_gaps()
+        else:
+            w.step(0.0, 0.0, dt, self.ped_rng)
+        if w.ped_gaps.size:
+            self.min_gap = min(self.min_gap, float(w.ped_gaps.min()))
+        if w.collided and not was:
+            self.collisions += 1
+        self.snapshot = self._snap()
+
+    def truth(self, stamp: float) -> SimTruth:
+        w, f = self.world, self.frame
+        x, y, th = f.pose(*w.robot.pose)
+        if len(w.crowd):
+            px, py = f.point(w.crowd.pos[:, 0], w.crowd.pos[:, 1])
+            vx, vy = f.vector(w.crowd.vel[:, 0], w.crowd.vel[:, 1])
+            peds = np.column_stack([px, py, vx, vy, w.crowd.radius]).astype(np.float64)
+            ids = np.asarray(w.crowd.ids, np.int64)
+        else:
+            peds, ids = np.zeros((0, 5)), np.zeros(0, np.int64)
+        return SimTruth(stamp=stamp, sim_time=w.t, x=x, y=y, theta=th, v=w.robot.v, w=w.robot.w,
+                        pedestrians=peds, pedestrian_ids=ids, collision=w.collided)
+
+    def goal_in_odom(self) -> tuple[float, float, float | None]:
+        gx, gy, gth = self.episode.goal
+        x, y = self.frame.point(gx, gy)
+        th = None if gth is None else math.atan2(math.sin(gth - self.frame.th0), math.cos(gth - self.frame.th0))
+        return float(x), float(y), th

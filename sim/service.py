@@ -1,0 +1,110 @@
+"""``python -m sim``: the world on the wall clock, with the devices the robot would have.
+
+Serves the simulated chassis (the firmware core behind an SLCAN adapter) and the RPLIDAR
+emulator on the endpoints in ``sim.service`` (``tcp:HOST:PORT`` or ``pty:PATH``), so the lidar and
+base_bridge services run unchanged; steps the world at ``step_hz``; publishes ``sim/truth`` (in
+odom) at ``truth_hz``. People start walking when the first goal arrives."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+
+from dompi.errors import UserError
+from dompi.msgs import Goal
+from dompi.node import Node, run_service
+
+from .bench.episode import EpisodeConfig
+from .devices.chassis import SimulatedChassis
+from .devices.rplidar import EmulatorParams, RplidarEmulator
+from .devices.serial_endpoint import parse_tcp
+from .realtime import RealTimeWorld, WorldLidar
+from .scenario import load as load_scenario
+
+
+def serve(device, spec: str) -> str:
+    kind, _, where = spec.partition(":")
+    if kind == "tcp":
+        return device.serve_tcp(*parse_tcp(where))
+    if kind == "pty":
+        return device.serve_pty(where)
+    raise UserError(f"device endpoint {spec!r}: use tcp:127.0.0.1:PORT or pty:PATH")
+
+
+class SimService:
+    def __init__(self, node: Node, cfg: EpisodeConfig):
+        import numpy as np
+
+        p = cfg.service
+        self.node = node
+        self.p = p
+        scenario = load_scenario(p.scenario)
+        self.episode = scenario.episode(p.seed, np.random.default_rng([p.seed, 0]))
+        self.chassis = SimulatedChassis(seed=p.seed)
+        self.rt = RealTimeWorld(self.episode, cfg.robot, self.chassis, p.hold_until_goal)
+        self.emulator = RplidarEmulator(WorldLidar(self.rt, cfg.lidar, p.seed),
+                                        EmulatorParams(rate_hz=cfg.lidar.rate_hz,
+                                                       range_min_m=cfg.lidar.range_min_m,
+                                                       range_max_m=cfg.lidar.range_max_m),
+                                        seed=p.seed)
+        try:
+            chassis_url = serve(self.chassis, p.chassis)
+            lidar_url = serve(self.emulator, p.lidar)
+        except OSError as exc:
+            raise UserError(f"cannot serve the simulated devices: {exc}") from None
+        self.chassis.start()
+        node.log.info("scenario %s (seed %d): chassis on %s, RPLIDAR on %s", scenario.name, p.seed,
+                      chassis_url, lidar_url)
+        self._dt = 1.0 / p.step_hz
+        self._truth_every = max(1, round(p.step_hz / p.truth_hz))
+        self._n = 0
+        self._collided = False
+        node.subscribe("goal", Goal, self.on_goal, depth=4)
+        node.timer(self._dt, self.step)
+        node.add_counters("sim", self.counters)
+        node.on_close(self.close)
+
+    def on_goal(self, goal: Goal) -> None:
+        if self.rt.held:
+            self.rt.release()
+            self.node.log.info("goal received: people start walking")
+
+    def step(self) -> None:
+        self.rt.step(self._dt)
+        self._n += 1
+        w = self.rt.world
+        if w.collided and not self._collided:
+            self._collided = True
+            self.node.log.warning("collision with %s at t %.2f s", w.collided_with, w.t)
+        if self._n % self._truth_every == 0:
+            self.node.publish("sim/truth", self.rt.truth(time.time()))
+
+    def counters(self) -> dict:
+        s = self.chassis.status()
+        return {"sim_time_s": self.rt.world.t, "collisions": self.rt.collisions,
+                "min_gap_m": self.rt.min_gap if self.rt.min_gap != float("inf") else None,
+                "chassis_rx_malformed": s["rx_malformed"], "chassis_faults": s["faults"],
+                "lidar_stream_bytes": self.emulator.counters["stream_bytes"]}
+
+    def close(self) -> None:
+        self.emulator.close()
+        self.chassis.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m sim", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenario", help="override sim.service.scenario (a name or a YAML file)")
+    ap.add_argument("--seed", type=int, help="override sim.service.seed")
+    args = ap.parse_args(argv)
+
+    def adjust(cfg: EpisodeConfig) -> EpisodeConfig:
+        changes = {k: v for k, v in (("scenario", args.scenario), ("seed", args.seed)) if v is not None}
+        return dataclasses.replace(cfg, service=dataclasses.replace(cfg.service, **changes)) if changes else cfg
+
+    return run_service("sim", "sim", EpisodeConfig, SimService, adjust)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

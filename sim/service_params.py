@@ -1,0 +1,18 @@
+"""The real-time sim service's parameters: ``sim.service`` in config/params.yaml."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from dompi.config import param
+
+
+@dataclass(frozen=True)
+class SimServiceParams:
+    scenario: str = param("crossing_walk")      # a name in sim/scenarios/ or a YAML path
+    seed: int = param(0, ge=0)                  # which episode of the scenario
+    step_hz: float = param(100.0, gt=0.0)       # world steps per second
+    truth_hz: float = param(20.0, gt=0.0)       # sim/truth publications
+    chassis: str = param("tcp:127.0.0.1:5760")  # the simulated chassis' SLCAN: tcp:HOST:PORT or pty:PATH
+    lidar: str = param("tcp:127.0.0.1:5761")    # the RPLIDAR emulator: tcp:HOST:PORT or pty:PATH
+    hold_until_goal: bool = param(True)         # people wait for the first goal (the stack's start-up)
