@@ -119,6 +119,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--count", type=int, default=500, help="messages of each kind")
     p.set_defaults(func=_call("..demo"))
 
+    p = sub.add_parser("up", help="the whole stack, every service its own process",
+                       description="Start the router and every service as separate processes "
+                                   "(with --sim, the real-time simulator standing in for the "
+                                   "devices), supervise them, send the scenario's goal and report "
+                                   "the outcome. Exit 0 only when the goal is reached without a "
+                                   "collision.")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--sim", action="store_true", help="the simulator stands in for the devices (default)")
+    where.add_argument("--hardware", action="store_true", help="the robot's real devices from config")
+    p.add_argument("--scenario", help="sim scenario (name or YAML file; default sim.service.scenario)")
+    p.add_argument("--seed", type=int, help="which episode of the scenario")
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--rerun", metavar="FILE.rrd", help="record the run to a Rerun file")
+    out.add_argument("--rerun-spawn", action="store_true", help="show the run in a Rerun viewer")
+    p.add_argument("--until-goal", action="store_true", help="stop when the goal is reached")
+    p.add_argument("--timeout", type=float, metavar="SEC", help="give up after this long")
+    p.add_argument("--port", type=int, help="router port (0: any free one; default zenoh.router's)")
+    p.add_argument("--robot", help="robot id (default: config)")
+    p.add_argument("--run-dir", help="where logs, up.json and outcome.json go (default: a new temp dir)")
+    p.add_argument("--json", metavar="FILE", help="write the outcome here too")
+    p.add_argument("--quiet", action="store_true", help="do not echo the services' logs")
+    p.set_defaults(func=_call("..launch.up"))
+
     bench = sub.add_parser("bench", help="benchmarks (print a table, write JSON)",
                            description="Benchmarks. Each prints a table and can write JSON.")
     bsub = bench.add_subparsers(dest="bench", metavar="BENCH", required=True)

@@ -1,0 +1,113 @@
+"""Child processes under supervision: started with subprocess (never a fork of a process that
+holds a Zenoh session), their output prefixed with their name, restarted when they die."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+_print_lock = threading.Lock()
+
+
+def say(line: str, stream=None) -> None:
+    """One line to the terminal without tearing another child's line."""
+    with _print_lock:
+        out = stream or sys.stdout
+        out.write(line + "\n")
+        out.flush()
+
+
+@dataclass
+class Child:
+    name: str
+    argv: list[str]
+    env: dict
+    log_dir: Path
+    restart: bool = True
+    echo: bool = True
+    proc: subprocess.Popen | None = None
+    starts: int = 0
+    restarts: int = 0
+    started_at: float = 0.0
+    next_start: float = 0.0
+    backoff_s: float = 0.5
+    last_exit: int | None = None
+    _reader: threading.Thread | None = field(default=None, repr=False)
+
+    def start(self) -> None:
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.proc = subprocess.Popen(self.argv, env=self.env, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                     start_new_session=True)  # Ctrl-C reaches us; we stop them in order
+        self.starts += 1
+        self.started_at = time.monotonic()
+        self._reader = threading.Thread(target=self._relay, args=(self.proc,), daemon=True,
+                                        name=f"log-{self.name}")
+        self._reader.start()
+
+    def _relay(self, proc: subprocess.Popen) -> None:
+        own = f"[{self.name}] "
+        with open(self.log_dir / f"{self.name}.log", "a", encoding="utf-8", errors="replace") as log:
+            for raw in proc.stdout:
+                line = raw.decode("utf-8", "replace").rstrip("\n")
+                log.write(line + "\n")
+                log.flush()
+                if self.echo:
+                    say(f"{self.name:<11}| {line[len(own):] if line.startswith(own) else line}")
+
+    @property
+    def pid(self) -> int | None:
+        return self.proc.pid if self.proc else None
+
+    def alive(self) -> bool:
+        return self.proc is not None and self.proc.poll() is None
+
+    def check(self, now: float, stopping: bool) -> str | None:
+        """Restart a dead child when its back-off has passed; a line to report, if any."""
+        if self.proc is None or stopping:
+            return None
+        if self.proc.poll() is None:
+            if now - self.started_at > 30.0:
+                self.backoff_s = 0.5                          # stable again: quick restarts next time
+            return None
+        if self.last_exit is None:
+            self.last_exit = self.proc.returncode
+            if not self.restart:
+                return f"{self.name} exited with code {self.last_exit}"
+            self.next_start = now + self.backoff_s
+            return f"{self.name} exited with code {self.last_exit}; restarting in {self.backoff_s:g} s"
+        if self.restart and now >= self.next_start:
+            self.backoff_s = min(self.backoff_s * 2.0, 10.0)
+            self.last_exit = None
+            self.restarts += 1
+            self.start()
+            return f"{self.name} restarted (pid {self.pid}, restart {self.restarts})"
+        return None
+
+    def stop(self, timeout_s: float = 5.0) -> int | None:
+        if self.proc is None:
+            return None
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                say(f"{self.name:<11}| did not stop within {timeout_s:g} s: killed")
+                self.proc.kill()
+                self.proc.wait()
+        if self._reader is not None:
+            self._reader.join(timeout=1.0)
+        return self.proc.returncode
+
+
+def child_env(base: dict | None = None, **extra: str) -> dict:
+    env = dict(os.environ if base is None else base)
+    env["PYTHONUNBUFFERED"] = "1"
+    env.update({k: str(v) for k, v in extra.items()})
+    return env

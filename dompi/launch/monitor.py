@@ -1,0 +1,97 @@
+"""The stack as the launcher sees it on the bus: who is alive, where the robot is, how close
+people came, what the planner says. Handlers only record; the launcher's loop reads."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry import rect_circle_distance
+from ..msgs import BaseState, CmdVel, Goal, LocalPlan, Odometry, SimTruth
+from ..node import Node
+
+
+@dataclass
+class Seen:
+    alive: dict = field(default_factory=dict)        # service -> bool
+    odom: Odometry | None = None
+    odom_at: float = 0.0
+    truth: SimTruth | None = None
+    cmd: CmdVel | None = None
+    cmd_at: float = 0.0
+    status: str = ""
+    status_at: float = 0.0
+    base: BaseState | None = None
+    collided: bool = False
+    min_gap_m: float = math.inf
+    nearest_m: float = math.inf
+
+
+class Monitor:
+    def __init__(self, node: Node, services: list[str], footprint: tuple[float, float]):
+        self.node = node
+        self.seen = Seen()
+        self.half = (footprint[0] / 2.0, footprint[1] / 2.0)
+        for s in services:
+            self.seen.alive[s] = False
+            node.watch_liveliness(s, lambda alive, s=s: self.seen.alive.__setitem__(s, alive))
+        node.subscribe("odom", Odometry, self.on_odom, depth=4)
+        node.subscribe("sim/truth", SimTruth, self.on_truth, depth=64)
+        node.subscribe("cmd_vel", CmdVel, self.on_cmd, depth=4)
+        node.subscribe("local_plan", LocalPlan, self.on_plan, depth=4)
+        node.subscribe("base/state", BaseState, self.on_base, depth=4)
+
+    def on_odom(self, m: Odometry) -> None:
+        self.seen.odom, self.seen.odom_at = m, time.monotonic()
+
+    def on_truth(self, m: SimTruth) -> None:
+        s = self.seen
+        s.truth = m
+        s.collided |= m.collision
+        if len(m.pedestrians):
+            p = m.pedestrians
+            gaps = rect_circle_distance(m.x, m.y, m.theta, self.half[0], self.half[1], p[:, 0], p[:, 1], p[:, 4])
+            s.nearest_m = float(np.min(gaps))
+            s.min_gap_m = min(s.min_gap_m, s.nearest_m)
+
+    def on_cmd(self, m: CmdVel) -> None:
+        self.seen.cmd, self.seen.cmd_at = m, time.monotonic()
+
+    def on_plan(self, m: LocalPlan) -> None:
+        self.seen.status, self.seen.status_at = m.status, time.monotonic()
+
+    def on_base(self, m: BaseState) -> None:
+        self.seen.base = m
+
+    def send_goal(self, x: float, y: float, theta: float | None, tolerance: float) -> None:
+        self.node.publish("goal", Goal(x=x, y=y, theta=theta, tolerance=tolerance))
+
+    def pose(self) -> tuple[float, float, float] | None:
+        """Ground truth in the sim, odometry on the robot."""
+        t, o = self.seen.truth, self.seen.odom
+        if t is not None:
+            return t.x, t.y, t.theta
+        if o is not None:
+            return o.x, o.y, o.theta
+        return None
+
+    def status_line(self, elapsed: float) -> str:
+        s, now = self.seen, time.monotonic()
+        pose = self.pose()
+        parts = [f"t {elapsed:6.1f} s"]
+        parts.append(f"pose ({pose[0]:5.2f}, {pose[1]:5.2f}, {pose[2]:+.2f})" if pose else "pose -")
+        if s.odom is not None:
+            parts.append(f"v {s.odom.v:+.2f} w {s.odom.w:+.2f}")
+        if math.isfinite(s.nearest_m):
+            parts.append(f"nearest person {s.nearest_m:.2f} m")
+        parts.append(f"cmd age {1e3 * (now - s.cmd_at):.0f} ms" if s.cmd else "no cmd yet")
+        if s.base is not None:
+            parts.append(f"link {s.base.can_link}")
+        down = [k for k, v in s.alive.items() if not v]
+        parts.append("all up" if not down else "down: " + ",".join(down))
+        if s.status:
+            parts.append(s.status[:40])
+        return " | ".join(parts)

@@ -1,0 +1,238 @@
+"""``dompi up``: the router and every service as its own process, as users run them.
+
+``--sim`` adds the real-time sim, which serves the emulated RPLIDAR and the simulated chassis on
+loopback ports that the lidar and base_bridge services are pointed at; ``--hardware`` runs the
+services on the devices in config/params.yaml. The launcher prefixes each child's log lines with
+its name, restarts a child that dies, watches their liveliness, shows a one-line status, sends the
+scenario's goal once the stack is ready (again if the planner lost it), and ends with an outcome
+summary: exit 0 only when the goal was reached without a collision."""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from ..config import load
+from ..errors import UserError
+from ..node import Node
+from ..router import free_port
+from .children import Child, child_env, say
+from .monitor import Monitor
+
+SERVICE_ORDER = ("sim", "lidar", "tracker", "planner", "base_bridge", "viz")
+STOP_ORDER = ("planner", "tracker", "lidar", "viz", "base_bridge", "sim")   # commands stop first
+
+
+def _py(*args: str) -> list[str]:
+    return [sys.executable, *args]
+
+
+class Stack:
+    def __init__(self, args):
+        self.args = args
+        self.cfg = load()
+        self.robot = args.robot or self.cfg.robot
+        self.run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix="dompi-up-"))
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.log_dir = self.run_dir / "logs"
+        port = args.port if args.port is not None else int(self.cfg.zenoh.router.rsplit(":", 1)[1])
+        self.router_port = port or free_port()
+        self.endpoint = f"tcp/127.0.0.1:{self.router_port}"
+        self.children: dict[str, Child] = {}
+        self.goal = None                 # (x, y, theta, tolerance) in odom
+        self.scenario_name = ""
+        self._build()
+
+    # ------------------------------------------------------------------ what runs
+
+    def _env(self, **extra) -> dict:
+        return child_env(None, DOMPI_ROUTER=self.endpoint, DOMPI_ROBOT=self.robot, **extra)
+
+    def _add(self, name: str, argv: list[str], **env) -> None:
+        self.children[name] = Child(name, argv, self._env(**env), self.log_dir, echo=not self.args.quiet)
+
+    def _build(self) -> None:
+        a = self.args
+        self._add("router", _py("-m", "dompi", "router", "--listen", self.endpoint))
+        if a.hardware:
+            for name, module in (("lidar", "services.lidar"), ("tracker", "services.tracker"),
+                                 ("planner", "services.planner"), ("base_bridge", "services.base_bridge")):
+                self._add(name, _py("-m", module))
+        else:
+            chassis, lidar = free_port(), free_port()
+            from sim.bench.episode import load_config
+            from sim.realtime import OdomFrame
+            from sim.scenario import load as load_scenario
+            import numpy as np
+
+            svc = load_config().service
+            scenario = load_scenario(a.scenario or svc.scenario)
+            seed = svc.seed if a.seed is None else a.seed
+            ep = scenario.episode(seed, np.random.default_rng([seed, 0]))
+            frame = OdomFrame(ep.start)
+            gx, gy = frame.point(ep.goal[0], ep.goal[1])
+            gth = None if ep.goal[2] is None else math.atan2(math.sin(ep.goal[2] - ep.start[2]),
+                                                             math.cos(ep.goal[2] - ep.start[2]))
+            self.goal = (float(gx), float(gy), gth, ep.goal_tolerance_m)
+            self.timeout_s = ep.timeout_s
+            self.scenario_name = scenario.name
+            self._add("sim", _py("-m", "sim"), DOMPI__SIM__SERVICE__CHASSIS=f"tcp:127.0.0.1:{chassis}",
+                      DOMPI__SIM__SERVICE__LIDAR=f"tcp:127.0.0.1:{lidar}",
+                      DOMPI__SIM__SERVICE__SCENARIO=a.scenario or svc.scenario, DOMPI__SIM__SERVICE__SEED=seed)
+            self._add("lidar", _py("-m", "services.lidar"), LIDAR_PORT=f"socket://127.0.0.1:{lidar}")
+            self._add("tracker", _py("-m", "services.tracker"))
+            self._add("planner", _py("-m", "services.planner"))
+            self._add("base_bridge", _py("-m", "services.base_bridge"), CAN_INTERFACE="slcan",
+                      CAN_CHANNEL=f"socket://127.0.0.1:{chassis}",
+                      DOMPI__BASE_BRIDGE__STATE_FILE=str(self.run_dir / "odom.json"))
+        if a.rerun or a.rerun_spawn:
+            viz = ["--spawn"] if a.rerun_spawn else ["--save", str(Path(a.rerun).resolve())]
+            self._add("viz", _py("-m", "services.viz", *viz))
+
+    @property
+    def services(self) -> list[str]:
+        return [n for n in SERVICE_ORDER if n in self.children]
+
+    def write_state(self) -> None:
+        state = {"router": self.endpoint, "robot": self.robot, "run_dir": str(self.run_dir),
+                 "pids": {n: c.pid for n, c in self.children.items()},
+                 "restarts": {n: c.restarts for n, c in self.children.items()}}
+        (self.run_dir / "up.json").write_text(json.dumps(state, indent=2))
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def start(self) -> None:
+        router = self.children["router"]
+        router.start()
+        import socket
+        deadline = time.monotonic() + 15.0
+        while True:
+            try:
+                with socket.create_connection(("127.0.0.1", self.router_port), timeout=0.2):
+                    break
+            except OSError:
+                if router.proc.poll() is not None or time.monotonic() > deadline:
+                    raise UserError(f"the router could not listen on {self.endpoint} "
+                                    f"(see {self.log_dir / 'router.log'}); is another one running? try --port 0")
+                time.sleep(0.05)
+        for name in self.services:
+            self.children[name].start()
+        self.write_state()
+
+    def supervise(self, stopping: bool) -> None:
+        now = time.monotonic()
+        changed = False
+        for child in self.children.values():
+            line = child.check(now, stopping)
+            if line:
+                say(f"{'up':<11}| {line}")
+                changed = True
+        if changed:
+            self.write_state()
+
+    def stop(self) -> None:
+        for name in STOP_ORDER:
+            if name in self.children:
+                self.children[name].stop()
+        self.children["router"].stop()
+
+
+def run(args) -> int:
+    if args.hardware and args.sim:
+        raise UserError("choose --sim or --hardware, not both")
+    stack = Stack(args)
+    say(f"{'up':<11}| run directory {stack.run_dir} (logs, up.json, outcome.json); router {stack.endpoint}")
+    stop = {"flag": False}
+
+    def on_signal(signum, _frame):
+        if stop["flag"]:
+            return
+        stop["flag"] = True
+        say(f"{'up':<11}| {signal.Signals(signum).name}: stopping everything")
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    stack.start()
+    node = Node("up", stack.cfg, robot=stack.robot, router=stack.endpoint)
+    fp = stack.cfg.raw.get("planner", {}).get("footprint", {})
+    monitor = Monitor(node, stack.services, (float(fp.get("length_m", 0.6)), float(fp.get("width_m", 0.5))))
+    node.start()
+
+    t0 = time.monotonic()
+    timeout = args.timeout if args.timeout else (stack.timeout_s * 3 + 60 if stack.goal else None)
+    goal_sent_at = None
+    last_goal_send = -math.inf
+    reached_at = None
+    next_status = t0
+    tty = sys.stdout.isatty()
+    reason = "stopped"
+    try:
+        while not stop["flag"]:
+            time.sleep(0.05)
+            now = time.monotonic()
+            stack.supervise(False)
+            s = monitor.seen
+            if stack.goal and reached_at is None:
+                ready = all(s.alive.get(n) for n in ("tracker", "planner", "base_bridge")) \
+                    and s.odom is not None and now - s.odom_at < 0.5 and s.status.startswith("idle: no goal") \
+                    and now - s.status_at < 0.5
+                if ready and now - last_goal_send > 1.0:
+                    monitor.send_goal(*stack.goal)
+                    last_goal_send = now
+                    if goal_sent_at is None:
+                        goal_sent_at = now
+                        say(f"{'up':<11}| stack ready after {now - t0:.1f} s: goal ({stack.goal[0]:.2f}, "
+                            f"{stack.goal[1]:.2f}) sent")
+                    else:
+                        say(f"{'up':<11}| the planner lost its goal: sent again")
+                pose = monitor.pose()
+                if goal_sent_at is not None and pose is not None:
+                    d = math.hypot(pose[0] - stack.goal[0], pose[1] - stack.goal[1])
+                    if d <= stack.goal[3] and s.status.startswith("goal reached"):
+                        reached_at = now
+                        say(f"{'up':<11}| goal reached {now - goal_sent_at:.1f} s after it was sent")
+                        if args.until_goal:
+                            reason = "goal reached"
+                            break
+            if now >= next_status:
+                line = monitor.status_line(now - t0)
+                if tty and not args.quiet:
+                    sys.stdout.write("\r\033[K" + line + "\r")
+                    sys.stdout.flush()
+                else:
+                    say(f"{'status':<11}| {line}")
+                next_status = now + (1.0 if tty else 5.0)
+            if timeout and now - t0 > timeout:
+                reason = f"timeout after {timeout:.0f} s"
+                break
+    finally:
+        if tty:
+            sys.stdout.write("\n")
+        node.close()
+        stack.stop()
+    s = monitor.seen
+    reached = reached_at is not None
+    outcome = {
+        "scenario": stack.scenario_name, "reached": reached, "reason": reason,
+        "time_s": (reached_at - goal_sent_at) if reached else None,
+        "startup_s": (goal_sent_at - t0) if goal_sent_at else None,
+        "collided": s.collided,
+        "min_distance_m": s.min_gap_m if math.isfinite(s.min_gap_m) else None,
+        "restarts": {n: c.restarts for n, c in stack.children.items() if c.restarts},
+    }
+    outcome["success"] = bool(reached and not s.collided) if stack.goal else not s.collided
+    (stack.run_dir / "outcome.json").write_text(json.dumps(outcome, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(outcome, indent=2))
+    md = outcome["min_distance_m"]
+    say(f"{'outcome':<11}| {'goal reached' if reached else 'goal NOT reached'}"
+        + (f" in {outcome['time_s']:.1f} s" if reached else f" ({reason})")
+        + f" | collisions {int(s.collided)}"
+        + (f" | min distance to a person {md:.2f} m" if md is not None else "")
+        + (f" | restarts {outcome['restarts']}" if outcome["restarts"] else ""))
+    return 0 if outcome["success"] else 1
