@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(VENV)/bin/dompi demo --rerun demo.rrd
 
 test: $(STAMP)
-	bash scripts/install-arm-toolchain
+	bash scripts/install-system-deps
 	$(PY) -m pytest
 
 bench: $(STAMP)

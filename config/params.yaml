@@ -208,3 +208,9 @@ lidar:                            # the RPLIDAR A2 service (services/lidar)
   data_timeout_s: 1.0             # no scan bytes for this long => reconnect
   retry_s: 1.0
   health_retries: 3
+
+viz:                              # python -m services.viz (dompi up --rerun / --rerun-spawn)
+  footprint_length_m: 0.60
+  footprint_width_m: 0.50
+  scan_every: 1
+  plan_every: 2

@@ -119,6 +119,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--count", type=int, default=500, help="messages of each kind")
     p.set_defaults(func=_call("..demo"))
 
+    p = sub.add_parser("health", help="exit 0 while a service's liveliness token is alive",
+                       description="Check once whether SERVICE is alive on the bus (its liveliness "
+                                   "token): exit 0 alive, 1 not alive, 2 router unreachable.")
+    p.add_argument("service")
+    p.add_argument("--timeout", type=float, default=1.0, help="seconds to wait for the answer")
+    p.add_argument("--quiet", action="store_true")
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.health"))
+
     p = sub.add_parser("up", help="the whole stack, every service its own process",
                        description="Start the router and every service as separate processes "
                                    "(with --sim, the real-time simulator standing in for the "

@@ -30,7 +30,7 @@ def test_host_unit_tests_pass_under_sanitizers():
 
 def test_cross_build_fits_the_stm32f407():
     assert shutil.which("arm-none-eabi-gcc"), \
-        "arm-none-eabi-gcc missing: run scripts/install-arm-toolchain (Debian gcc-arm-none-eabi)"
+        "arm-none-eabi-gcc missing: run scripts/install-system-deps (Debian gcc-arm-none-eabi)"
     r = make("all")
     assert r.returncode == 0, r.stderr[-3000:]
     elf = FIRMWARE / "build" / "arm" / "chassis.elf"

@@ -1,0 +1,120 @@
+# dompi on one machine: `docker compose --profile sim up` (the simulator stands in for the
+# devices) or `docker compose --profile hardware up` (the RPLIDAR on /dev/ttyUSB0, the chassis on
+# SocketCAN can0). Every container uses the host network, so the router's loopback endpoint in
+# config/zenoh-router.json5 is everyone's, and SocketCAN is reachable. Send a goal with
+# `docker compose exec planner dompi goal 10 0`.
+
+x-python-service: &python-service
+  build: .
+  image: dompi:latest
+  network_mode: host
+  restart: unless-stopped
+  depends_on: [router]
+  environment: &python-env
+    DOMPI_ROUTER: tcp/127.0.0.1:7447
+    DOMPI_ROBOT: ${DOMPI_ROBOT:-r1}
+
+x-health: &health
+  interval: 5s
+  timeout: 3s
+  retries: 3
+  start_period: 20s
+
+services:
+  router:
+    image: eclipse/zenoh:1.10.2          # the same 1.10.x as the eclipse-zenoh Python package
+    network_mode: host
+    restart: unless-stopped
+    command: ["-c", "/etc/zenoh/router.json5"]
+    volumes:
+      - ./config/zenoh-router.json5:/etc/zenoh/router.json5:ro
+
+  tracker:
+    <<: *python-service
+    command: ["python", "-m", "services.tracker"]
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "tracker", "--quiet"]
+
+  planner:
+    <<: *python-service
+    command: ["python", "-m", "services.planner"]
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "planner", "--quiet"]
+
+  # ---- simulation: the sim serves the emulated RPLIDAR and the simulated chassis on loopback
+
+  sim:
+    <<: *python-service
+    profiles: [sim]
+    command: ["python", "-m", "sim"]
+    environment:
+      <<: *python-env
+      DOMPI__SIM__SERVICE__SCENARIO: ${DOMPI_SCENARIO:-crossing_walk}
+      DOMPI__SIM__SERVICE__CHASSIS: tcp:127.0.0.1:5760
+      DOMPI__SIM__SERVICE__LIDAR: tcp:127.0.0.1:5761
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "sim", "--quiet"]
+
+  lidar:
+    <<: *python-service
+    profiles: [sim]
+    command: ["python", "-m", "services.lidar"]
+    depends_on: [router, sim]
+    environment:
+      <<: *python-env
+      LIDAR_PORT: socket://127.0.0.1:5761
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "lidar", "--quiet"]
+
+  base_bridge:
+    <<: *python-service
+    profiles: [sim]
+    command: ["python", "-m", "services.base_bridge"]
+    depends_on: [router, sim]
+    environment:
+      <<: *python-env
+      CAN_INTERFACE: slcan
+      CAN_CHANNEL: socket://127.0.0.1:5760
+      DOMPI__BASE_BRIDGE__STATE_FILE: /var/lib/dompi/odom.json
+    volumes:
+      - dompi-state:/var/lib/dompi
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "base_bridge", "--quiet"]
+
+  # ---- hardware: the RPLIDAR A2 on its USB serial adapter, the chassis on SocketCAN
+
+  lidar-hw:
+    <<: *python-service
+    profiles: [hardware]
+    command: ["python", "-m", "services.lidar"]
+    devices:
+      - ${LIDAR_DEVICE:-/dev/ttyUSB0}:/dev/rplidar
+    environment:
+      <<: *python-env
+      LIDAR_PORT: /dev/rplidar
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "lidar", "--quiet"]
+
+  base_bridge-hw:
+    <<: *python-service
+    profiles: [hardware]
+    command: ["python", "-m", "services.base_bridge"]
+    environment:
+      <<: *python-env
+      CAN_INTERFACE: socketcan
+      CAN_CHANNEL: ${CAN_CHANNEL:-can0}
+      DOMPI__BASE_BRIDGE__STATE_FILE: /var/lib/dompi/odom.json
+    volumes:
+      - dompi-state:/var/lib/dompi
+    healthcheck:
+      <<: *health
+      test: ["CMD", "dompi", "health", "base_bridge", "--quiet"]
+
+volumes:
+  dompi-state:

@@ -1,0 +1,50 @@
+"""docker-compose.yml: valid for docker-compose (v1, the Debian package) and shaped as the
+deployment needs: the router at our zenoh version, profiles for sim and hardware, restart
+policies, and liveliness healthchecks through `dompi health`."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def compose() -> dict:
+    return yaml.safe_load((ROOT / "docker-compose.yml").read_text())
+
+
+def test_docker_compose_validates_the_file():
+    exe = shutil.which("docker-compose")
+    assert exe, "docker-compose missing: run scripts/install-system-deps"
+    for profile in ([], ["--profile", "sim"], ["--profile", "hardware"]):
+        r = subprocess.run([exe, "-f", str(ROOT / "docker-compose.yml"), *profile, "config", "-q"],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stderr
+
+
+def test_router_image_matches_the_pinned_zenoh():
+    pinned = re.search(r'"eclipse-zenoh==(\d+\.\d+)\.\d+"', (ROOT / "pyproject.toml").read_text()).group(1)
+    image = compose()["services"]["router"]["image"]
+    assert image.startswith(f"eclipse/zenoh:{pinned}.")
+    assert "/etc/zenoh/router.json5" in " ".join(compose()["services"]["router"]["command"])
+
+
+def test_profiles_restarts_and_healthchecks():
+    services = compose()["services"]
+    assert services["sim"]["profiles"] == ["sim"]
+    assert services["lidar-hw"]["profiles"] == ["hardware"] and services["lidar-hw"]["devices"]
+    assert services["base_bridge-hw"]["network_mode"] == "host"
+    assert services["base_bridge-hw"]["environment"]["CAN_INTERFACE"] == "socketcan"
+    assert services["base_bridge"]["environment"]["CAN_INTERFACE"] == "slcan"
+    for name, svc in services.items():
+        assert svc.get("restart") == "unless-stopped", name
+        if name == "router":
+            continue
+        assert svc["build"] == "." and "dompi" in svc["image"]
+        test = svc["healthcheck"]["test"]
+        assert test[:3] == ["CMD", "dompi", "health"] and test[3] == name.removesuffix("-hw")
