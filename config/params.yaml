@@ -132,6 +132,8 @@ planner:
     variant: do_mppi              # or mppi (no dynamic critic)
     rate_hz: 20.0                 # cmd_vel rate
     plan_on_perception: true      # plan at once on fresh tracks; the timer keeps the rest
+    numba_threads: 1              # per parallel kernel; 0 = every core. Beside the other services
+                                  # one thread is steadier: a parallel region waits for its slowest thread
     odom_timeout_s: 0.2           # older inputs mean a zero command and the reason
     tracks_timeout_s: 0.5
     scan_timeout_s: 0.5

@@ -18,6 +18,7 @@ Typical use::
 
 from __future__ import annotations
 
+import gc
 import json
 import queue
 import re
@@ -505,5 +506,9 @@ def run_service(name: str, section: str, params_cls: type, build: Callable, adju
         log.error("%s", exc)
         node.close()
         return 2
+    # what exists now (modules, compiled kernels, warm-up state) lives as long as the process:
+    # keep it out of the collector's way, so a full collection cannot stall a cycle
+    gc.collect()
+    gc.freeze()
     node.spin()
     return 0

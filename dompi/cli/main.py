@@ -225,6 +225,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("services.tracker.bench", absolute=True))
 
+    p = bsub.add_parser("pipeline", help="scan→tracks→cmd_vel latency on the live simulated stack",
+                        description="Start the whole simulated stack (router, sim, lidar, tracker, "
+                                    "planner, base_bridge as processes), drive a scenario, and "
+                                    "measure scan→tracks and scan→cmd_vel latency, p50/p99.")
+    p.add_argument("--scenario", default="crossing_walk")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--duration", type=float, default=30.0, help="seconds of driving at most")
+    p.add_argument("--json", metavar="FILE", default="results/bench_pipeline.json")
+    p.set_defaults(func=_call("..bench.pipeline"))
+
     p = bsub.add_parser("lidar", help="RPLIDAR revolution decoding and scan building, per revolution")
     p.add_argument("--json", metavar="FILE", default="results/bench_lidar.json")
     p.set_defaults(func=_call("services.lidar.bench", absolute=True))

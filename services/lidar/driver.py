@@ -57,11 +57,12 @@ class RplidarDriver:
         except (serial.SerialException, OSError) as exc:
             raise LidarError(f"write to {self.url} failed: {exc}") from None
 
-    def read_available(self) -> bytes:
-        """Whatever has arrived (waits at most the port timeout for the first byte)."""
+    def read_available(self, min_bytes: int = 1) -> bytes:
+        """Whatever has arrived, at least ``min_bytes`` unless the port timeout passes first:
+        one capsule per read in express mode instead of a wake-up per byte."""
         port = self._port()
         try:
-            return port.read(max(1, port.in_waiting))
+            return port.read(max(min_bytes, port.in_waiting))
         except (serial.SerialException, OSError) as exc:
             raise LidarError(f"read from {self.url} failed: {exc}") from None
 

@@ -115,8 +115,9 @@ class LidarRunner:
         self.log.info("RPLIDAR scanning (%s mode) on %s", self.mode, self.port)
         last_data = time.monotonic()
         rev_start = None
+        min_read = P.CAPSULE_BYTES if express else 10 * P.NODE_BYTES    # ~4 ms of samples
         while not self._stop.is_set():
-            chunk = d.read_available()
+            chunk = d.read_available(min_read)
             now = time.monotonic()
             if not chunk:
                 if now - last_data > self.p.data_timeout_s:

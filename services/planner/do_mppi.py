@@ -88,9 +88,12 @@ class MPPIPlanner:
         if self._window is None or self._path_source != key:
             self._window = PathWindow(self.reference_path(obs), self.params.path.window_points)
             self._path_source = key
+        self.last_costmap_ms = 0.0
         if obs.scan is not None and obs.scan.stamp != self._scan_stamp:
+            t_map = time.perf_counter()
             self.costmap.update(obs.scan, obs.scan_pose, obs.tracks, obs.static_map)
             self._scan_stamp = obs.scan.stamp
+            self.last_costmap_ms = (time.perf_counter() - t_map) * 1e3
         o = self.params.optimizer
         if self.dynamic and obs.tracks:
             lead = max(obs.t - (obs.scan.stamp if obs.scan is not None else obs.t), 0.0)

@@ -189,6 +189,7 @@ class ServiceParams:
     variant: str = param("do_mppi", choices=("do_mppi", "mppi"))
     rate_hz: float = param(20.0, gt=0.0)
     plan_on_perception: bool = param(True)            # also plan the moment fresh tracks (or a scan) arrive
+    numba_threads: int = param(1, ge=0)               # threads per parallel kernel (0: every core)
     odom_timeout_s: float = param(0.2, gt=0.0)
     tracks_timeout_s: float = param(0.5, gt=0.0)
     scan_timeout_s: float = param(0.5, gt=0.0)

@@ -40,11 +40,34 @@ class PlannerService:
         self.history = PoseHistory()
         self.published_path = None
         self.reached_logged = False
+        if self.p.numba_threads:
+            import numba
+            numba.set_num_threads(min(self.p.numba_threads, numba.config.NUMBA_NUM_THREADS))
+        self.warm_up()
         node.subscribe("odom", Odometry, self.on_odom)
         node.subscribe("scan", Scan, self.on_scan, depth=2)
         node.subscribe("tracks", Tracks, self.on_tracks, depth=2)
         node.subscribe("goal", Goal, self.on_goal, depth=4)
         self.timer = node.timer(1.0 / self.p.rate_hz, self.step)
+
+    def warm_up(self) -> None:
+        """Plan once on a made-up scene so every compiled kernel (rollout, critics, path search)
+        is ready before the first real goal: no half-second pause when the robot is told to go."""
+        from dompi.msgs import Track
+
+        t0 = time.perf_counter()
+        now = time.time()
+        ranges = np.full(800, np.inf, np.float32)
+        ranges[390:410] = 2.0
+        scan = Scan(stamp=now, ranges=ranges)
+        person = Track(id=1, x=2.0, y=1.0, vx=0.0, vy=-1.0, covariance=np.eye(4) * 0.01, confirmed=True)
+        obs = Observation(t=now, pose=np.zeros(3), velocity=np.zeros(2), goal=Goal(x=3.0, y=0.0),
+                          path=np.zeros((0, 3)), footprint=self.footprint, scan=scan,
+                          scan_pose=np.zeros(3), tracks=[person])
+        for _ in range(3):
+            self.planner.plan(obs)
+        self.planner.reset(np.random.default_rng())
+        self.node.log.info("warmed up in %.2f s", time.perf_counter() - t0)
 
     def on_odom(self, msg: Odometry) -> None:
         self.odom = msg
@@ -101,6 +124,11 @@ class PlannerService:
             scan_pose=scan_pose, tracks=list(self.tracks.tracks) if self.tracks else [])
         cmd = self.planner.plan(obs)
         status = cmd.info.get("status", "ok")
+        if self.planner.last_cycle_ms > 2.0 * 1e3 / self.p.rate_hz / 2:
+            last = self.planner.last
+            parts = ", ".join(f"{k} {v:.1f}" for k, v in (getattr(last, "timing_ms", None) or {}).items())
+            self.node.warn_throttled("slow-cycle", f"slow cycle: {self.planner.last_cycle_ms:.1f} ms "
+                                                   f"(costmap {self.planner.last_costmap_ms:.1f}, {parts})")
         if status == "goal reached":
             if not self.reached_logged:
                 self.node.log.info("goal reached at x %.2f m, y %.2f m", o.x, o.y)

@@ -21,8 +21,28 @@ class TrackerService:
         self.node = node
         self.tracker = Tracker(params)
         self.history = PoseHistory()
+        self._warm_up(params)
         node.subscribe("odom", Odometry, self.on_odom, depth=64)
         node.subscribe("scan", Scan, self.on_scan, depth=2)
+
+    def _warm_up(self, params: TrackerParams) -> None:
+        """Track a made-up walker for a few scans so the compiled kernels are ready before the
+        first real person appears, then start clean."""
+        import math
+        import time
+
+        import numpy as np
+
+        t0 = time.perf_counter()
+        angles = -math.pi + 2 * math.pi / 800 * np.arange(800)
+        for k in range(6):
+            cx, cy, r = 3.0, -1.0 + 0.1 * k, 0.25
+            b = np.cos(angles) * cx + np.sin(angles) * cy
+            disc = b * b - (cx * cx + cy * cy - r * r)
+            ranges = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0.0)), np.inf).astype(np.float32)
+            self.tracker.update(Scan(stamp=1.0 + 0.1 * k, ranges=ranges), (0.0, 0.0, 0.0))
+        self.tracker = Tracker(params)
+        self.node.log.info("warmed up in %.2f s", time.perf_counter() - t0)
 
     def on_odom(self, msg: Odometry) -> None:
         self.history.add(msg.stamp, (msg.x, msg.y, msg.theta))
