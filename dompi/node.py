@@ -140,6 +140,9 @@ class Node:
         cfg.insert_json5("mode", json.dumps(self.mode))
         cfg.insert_json5("connect/endpoints", json.dumps([self.router]))
         cfg.insert_json5("connect/timeout_ms", str(int(z.connect_timeout_s * 1000)))
+        # after a lost router, look for it again soon and often: services resume within seconds
+        cfg.insert_json5("connect/retry", json.dumps({"period_init_ms": 200, "period_max_ms": 1000,
+                                                      "period_increase_factor": 1.5}))
         cfg.insert_json5("scouting/multicast/enabled", "false")
         if self.mode == "peer":
             # A peer listens on every interface by default; keep it on loopback unless told.

@@ -126,6 +126,7 @@ static void on_motion_command(chassis_t *c, const can_frame_t *f, uint32_t now_m
     }
     c->target_v = clampf((float)m.linear_velocity / 1000.0f, -c->params.max_linear_mps, c->params.max_linear_mps);
     c->target_w = clampf((float)m.angular_velocity / 1000.0f, -c->params.max_angular_rad_s, c->params.max_angular_rad_s);
+    c->quick_stop = m.quick_stop != 0u;
     command_watchdog_feed(&c->watchdog, now_ms);
 }
 
@@ -263,12 +264,16 @@ void chassis_tick(chassis_t *c, const chassis_inputs_t *in, uint32_t now_ms, cha
         int stale = command_watchdog_expired(&c->watchdog, now_ms, c->params.command_stale_ms);
         wheel_speeds_t sp = stale ? (wheel_speeds_t){0.0f, 0.0f}
                                   : kinematics_inverse(&c->params, c->target_v, c->target_w);
-        float step = (stale ? c->params.quick_stop_rad_s2 : c->params.max_wheel_accel_rad_s2) * dt;
+        float step = (stale || c->quick_stop ? c->params.quick_stop_rad_s2 : c->params.max_wheel_accel_rad_s2) * dt;
+        float before[2] = {c->ramp[0], c->ramp[1]};
         c->ramp[0] = approach(c->ramp[0], sp.left_rad_s, step);
         c->ramp[1] = approach(c->ramp[1], sp.right_rad_s, step);
         for (int i = 0; i < WHEELS; i++) {
-            float setpoint = i < 2 ? c->ramp[0] : c->ramp[1];
-            out->duty[i] = pid_step(&c->pid[i], setpoint, c->wheel_speed[i], dt);
+            int side = i < 2 ? 0 : 1;
+            float setpoint = c->ramp[side];
+            float accel_ff = c->params.pid_feedforward * c->params.motor_time_constant_s
+                           * (c->ramp[side] - before[side]) / dt;
+            out->duty[i] = pid_step(&c->pid[i], setpoint, c->wheel_speed[i], dt, accel_ff);
         }
         out->enable = 1;
         detect_stall(c, out->duty, dt_ms);

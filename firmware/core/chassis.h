@@ -65,6 +65,7 @@ typedef struct {
     uint8_t last_cmd_counter;
     command_watchdog_t watchdog;
     float target_v, target_w;
+    int quick_stop;             /* the last command asked for the quick-stop ramp */
     float ramp[2];              /* ramped left/right wheel setpoints, rad/s */
     wheel_pid_t pid[WHEELS];
     odometry_t odom;

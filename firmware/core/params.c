@@ -14,6 +14,7 @@ void chassis_default_params(chassis_params_t *p)
     p->pid_ki = 6.0f;
     p->pid_kd = 0.0f;
     p->pid_feedforward = 1.0f / 20.0f;
+    p->motor_time_constant_s = 0.05f;
     p->command_stale_ms = 150u;
     p->command_timeout_ms = 500u;
     p->speed_window_ms = 10u;

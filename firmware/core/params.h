@@ -17,6 +17,7 @@ typedef struct {
     float pid_ki;                  /* duty per rad of accumulated error */
     float pid_kd;                  /* duty per rad/s² */
     float pid_feedforward;         /* duty per rad/s of setpoint */
+    float motor_time_constant_s;   /* wheel speed lag: the acceleration feedforward is τ·dω/dt */
     uint32_t command_stale_ms;     /* no motion command for this long => brake to zero speed */
     uint32_t command_timeout_ms;   /* no motion command for this long => motors off */
     uint32_t speed_window_ms;      /* encoder speed is measured over this window */

@@ -20,7 +20,7 @@ void pid_reset(wheel_pid_t *pid)
     pid->has_prev = 0;
 }
 
-float pid_step(wheel_pid_t *pid, float setpoint, float measured, float dt_s)
+float pid_step(wheel_pid_t *pid, float setpoint, float measured, float dt_s, float extra_ff)
 {
     float error = setpoint - measured;
     float derivative = 0.0f;
@@ -30,7 +30,7 @@ float pid_step(wheel_pid_t *pid, float setpoint, float measured, float dt_s)
     pid->prev_error = error;
     pid->has_prev = 1;
 
-    float unsat = pid->kff * setpoint + pid->kp * error + pid->integral + pid->kd * derivative;
+    float unsat = pid->kff * setpoint + extra_ff + pid->kp * error + pid->integral + pid->kd * derivative;
     float out = clampf(unsat, pid->out_min, pid->out_max);
     /* integrate unless that would push further into saturation */
     int pushing_high = unsat >= pid->out_max && error > 0.0f;

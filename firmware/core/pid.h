@@ -13,6 +13,7 @@ typedef struct {
 
 void pid_init(wheel_pid_t *pid, float kp, float ki, float kd, float kff, float out_min, float out_max);
 void pid_reset(wheel_pid_t *pid);
-float pid_step(wheel_pid_t *pid, float setpoint, float measured, float dt_s);
+/* ``extra_ff`` is added to the feedforward (duty units): the acceleration term, say. */
+float pid_step(wheel_pid_t *pid, float setpoint, float measured, float dt_s, float extra_ff);
 
 #endif

@@ -42,13 +42,20 @@ static void send(uint16_t id, const uint8_t *data, uint8_t len)
 
 static uint8_t cmd_counter;
 
-static void command(float v, float w)
+static void command_q(float v, float w, int quick)
 {
-    struct chassis_can_motion_command_t m = {(int16_t)(v * 1000.0f), (int16_t)(w * 1000.0f), cmd_counter++};
+    struct chassis_can_motion_command_t m;
+    memset(&m, 0, sizeof(m));
+    m.linear_velocity = (int16_t)(v * 1000.0f);
+    m.angular_velocity = (int16_t)(w * 1000.0f);
+    m.quick_stop = (uint8_t)quick;
+    m.counter = cmd_counter++;
     uint8_t buf[8];
     chassis_can_motion_command_pack(buf, &m, sizeof(buf));
     send(CHASSIS_CAN_MOTION_COMMAND_FRAME_ID, buf, 8);
 }
+
+static void command(float v, float w) { command_q(v, w, 0); }
 
 static void mode(uint8_t m) { send(CHASSIS_CAN_CONTROL_MODE_REQUEST_FRAME_ID, &m, 1); }
 
@@ -137,6 +144,30 @@ static void command_watchdog_stops_the_wheels(void)
     drive(0.3f, 0.0f, 500u);                          /* a fresh command clears it */
     chassis_get_status(&core, &st);
     CHECK(st.motors_enabled && !(st.faults & FAULT_COMMAND_TIMEOUT));
+}
+
+/* Milliseconds to bring the wheels from 0.8 m/s to rest with zero commands (quick or not). */
+static uint32_t stop_time_ms(int quick)
+{
+    setup();
+    mode(CONTROL_MODE_CAN);
+    drive(0.8f, 0.0f, 1000u);
+    uint32_t t = 0;
+    while (fabs(plant.wheel_rad_s[0]) > 0.2 && t < 2000u) {
+        command_q(0.0f, 0.0f, quick);
+        plant_run(&plant, &core, &now, 20u, &in);
+        drain();
+        t += 20u;
+    }
+    return t;
+}
+
+static void quick_stop_brakes_harder(void)
+{
+    uint32_t normal = stop_time_ms(0), quick = stop_time_ms(1);
+    printf("  stop from 0.8 m/s: %u ms normal, %u ms quick\n", normal, quick);
+    CHECK(quick < normal);
+    CHECK(quick <= 200u && normal <= 300u);
 }
 
 static void command_watchdog_boundary(void)
@@ -247,6 +278,7 @@ void test_chassis(void)
     RUN(reaches_the_commanded_velocity);
     RUN(command_watchdog_stops_the_wheels);
     RUN(command_watchdog_boundary);
+    RUN(quick_stop_brakes_harder);
     RUN(estop_latches_until_released);
     RUN(feedback_schedule);
     RUN(gyro_loss_and_battery_faults);

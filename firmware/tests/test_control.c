@@ -18,7 +18,7 @@ static void pid_tracks_a_first_order_plant(void)
     pid_init(&pid, 0.08f, 1.2f, 0.0f, 0.05f, -1.0f, 1.0f);
     double speed = 0.0;
     for (int i = 0; i < 2000; i++) {
-        float duty = pid_step(&pid, 10.0f, (float)speed, 0.001f);
+        float duty = pid_step(&pid, 10.0f, (float)speed, 0.001f, 0.0f);
         speed += (duty * 20.0 * 0.8 - speed) * 0.001 / 0.05;  /* 20 % weaker than feedforward assumes */
     }
     CHECK_NEAR(speed, 10.0, 0.05);
@@ -28,10 +28,10 @@ static void pid_does_not_wind_up_in_saturation(void)
 {
     wheel_pid_t pid;
     pid_init(&pid, 0.08f, 1.2f, 0.0f, 0.05f, -1.0f, 1.0f);
-    for (int i = 0; i < 5000; i++) pid_step(&pid, 15.0f, 0.0f, 0.001f);   /* 5 s on a blocked wheel */
+    for (int i = 0; i < 5000; i++) pid_step(&pid, 15.0f, 0.0f, 0.001f, 0.0f);   /* 5 s on a blocked wheel */
     CHECK(fabsf(pid.integral) < 0.05f);   /* a plain integrator would hold 1.0 (clamped) here */
     /* released: the setpoint drops to zero and the output leaves saturation at once */
-    float out = pid_step(&pid, 0.0f, 0.0f, 0.001f);
+    float out = pid_step(&pid, 0.0f, 0.0f, 0.001f, 0.0f);
     CHECK(fabsf(out) < 0.05f);
 }
 

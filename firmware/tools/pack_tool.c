@@ -21,7 +21,7 @@ static int pack(const char *line, uint8_t *out)
 {
     if (strncmp(line, "MotionCommand ", 14) == 0) {
         struct chassis_can_motion_command_t s;
-        F(s, linear_velocity); F(s, angular_velocity); F(s, counter);
+        F(s, linear_velocity); F(s, angular_velocity); F(s, quick_stop); F(s, counter);
         return chassis_can_motion_command_pack(out, &s, 8);
     }
     if (strncmp(line, "EStop ", 6) == 0) {

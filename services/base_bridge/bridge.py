@@ -73,13 +73,15 @@ class BaseBridge:
 
     def command_frame(self, now: float) -> can.Message:
         """The motion command for this period: the latest cmd_vel if fresh, else zero."""
-        if now - self._cmd_time > self.p.cmd_timeout_s:
+        stale = now - self._cmd_time > self.p.cmd_timeout_s
+        if stale:
             v, w = 0.0, 0.0
             if self._cmd_time > -math.inf:
                 self.counters.stale_commands += 1
         else:
             v, w = self.clamped(*self._cmd)
-        frame = self.protocol.motion_command(v, w, self._counter)
+        # no fresh command (timed out, or its source died): stop at the quick-stop rate
+        frame = self.protocol.motion_command(v, w, self._counter, quick_stop=stale)
         self._counter = (self._counter + 1) & 0xFF
         return frame
 

@@ -72,11 +72,12 @@ class ChassisProtocol:
 
     # ------------------------------------------------------------------ bridge -> chassis
 
-    def motion_command(self, v_mps: float, w_rps: float, counter: int) -> can.Message:
-        """Velocities rounded to the wire's 1 mm/s and 1 mrad/s."""
+    def motion_command(self, v_mps: float, w_rps: float, counter: int, quick_stop: bool = False) -> can.Message:
+        """Velocities rounded to the wire's 1 mm/s and 1 mrad/s; ``quick_stop`` asks the chassis
+        for its quick-stop deceleration (the commands' source is lost)."""
         return self._frame("MotionCommand", {"linear_velocity": round(v_mps, 3),
                                              "angular_velocity": round(w_rps, 3),
-                                             "counter": counter & 0xFF})
+                                             "quick_stop": int(quick_stop), "counter": counter & 0xFF})
 
     def control_mode_request(self, mode: str = "can") -> can.Message:
         return self._frame("ControlModeRequest", {"control_mode": mode})

@@ -22,7 +22,7 @@ class Params(ctypes.Structure):
 
     _fields_ = [(n, ctypes.c_float) for n in (
         "wheel_radius_m", "track_width_m", "counts_per_wheel_rev", "max_wheel_speed_rad_s",
-        "max_linear_mps", "max_angular_rad_s", "max_wheel_accel_rad_s2", "quick_stop_rad_s2", "pid_kp", "pid_ki", "pid_kd", "pid_feedforward")] + [
+        "max_linear_mps", "max_angular_rad_s", "max_wheel_accel_rad_s2", "quick_stop_rad_s2", "pid_kp", "pid_ki", "pid_kd", "pid_feedforward", "motor_time_constant_s")] + [
         ("command_stale_ms", ctypes.c_uint32), ("command_timeout_ms", ctypes.c_uint32), ("speed_window_ms", ctypes.c_uint32),
         ("stall_duty", ctypes.c_float), ("stall_speed_rad_s", ctypes.c_float),
         ("stall_time_ms", ctypes.c_uint32)] + [(n, ctypes.c_float) for n in (

@@ -59,7 +59,8 @@ def test_every_message_packs_identically(pack_tool):
 
 def test_physical_scaling_is_the_documented_units(pack_tool):
     """0.5 m/s is 500 mm/s and −0.25 rad/s is −250 mrad/s on the wire, both sides."""
-    py = DB.encode_message("MotionCommand", {"linear_velocity": 0.5, "angular_velocity": -0.25, "counter": 3})
+    py = DB.encode_message("MotionCommand", {"linear_velocity": 0.5, "angular_velocity": -0.25,
+                                             "quick_stop": 0, "counter": 3})
     c = subprocess.run([str(pack_tool)], input="MotionCommand linear_velocity=500 angular_velocity=-250 counter=3\n",
                        capture_output=True, text=True, check=True).stdout.strip()
     assert py.hex() == c == "01f4ff0600000003"
