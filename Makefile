@@ -13,7 +13,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/dompi demo --rerun demo.rrd
+	bash scripts/install-system-deps --compiler-only
+	$(VENV)/bin/dompi up --sim --scenario crossing_walk --until-goal --rerun demo.rrd
 
 test: $(STAMP)
 	bash scripts/install-system-deps
@@ -21,6 +22,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/dompi bench bus --json results/bench_bus.json
+	$(VENV)/bin/dompi bench lidar --json results/bench_lidar.json
+	$(VENV)/bin/dompi bench pipeline --json results/bench_pipeline.json
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis demo.rrd

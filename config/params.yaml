@@ -129,7 +129,10 @@ planner:
     max_iterations: 60
     max_failures: 5               # then stop
   service:
-    variant: do_mppi              # or mppi (no dynamic critic)
+    variant: do_mppi_long_plus    # what the service runs: the paper's sections above plus the
+                                  # extensions measured safest (2.5 s horizon, K = 1200, soft band,
+                                  # covariance radius; services/planner/variants.py); do_mppi is the
+                                  # paper's form, mppi has no dynamic critic
     rate_hz: 20.0                 # cmd_vel rate
     plan_on_perception: true      # plan at once on fresh tracks; the timer keeps the rest
     numba_threads: 1              # per parallel kernel; 0 = every core. Beside the other services

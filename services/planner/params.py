@@ -186,7 +186,8 @@ class FootprintParams:
 class ServiceParams:
     """The planner service's loop and its input timeouts."""
 
-    variant: str = param("do_mppi", choices=("do_mppi", "mppi"))
+    variant: str = param("do_mppi_long_plus", choices=(
+        "do_mppi", "mppi", "do_mppi_band", "do_mppi_cov", "do_mppi_plus", "do_mppi_long", "do_mppi_long_plus"))
     rate_hz: float = param(20.0, gt=0.0)
     plan_on_perception: bool = param(True)            # also plan the moment fresh tracks (or a scan) arrive
     numba_threads: int = param(1, ge=0)               # threads per parallel kernel (0: every core)

@@ -24,13 +24,15 @@ from dompi.pose_history import PoseHistory
 
 from .do_mppi import MPPIPlanner
 from .params import PlannerParams
+from .variants import VARIANTS, with_variant
 
 
 class PlannerService:
     def __init__(self, node: Node, params: PlannerParams, footprint: Footprint):
         self.node = node
         self.p = params.service
-        self.planner = MPPIPlanner(params, dynamic=self.p.variant == "do_mppi", name=self.p.variant)
+        params = with_variant(params, self.p.variant)
+        self.planner = MPPIPlanner(params, dynamic=self.p.variant != "mppi", name=self.p.variant)
         self.planner.reset(np.random.default_rng())
         self.footprint = footprint
         self.odom: Odometry | None = None
@@ -158,7 +160,7 @@ class PlannerService:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m services.planner",
                                      description="DO-MPPI local planner on the dompi bus.")
-    parser.add_argument("--variant", choices=["do_mppi", "mppi"],
+    parser.add_argument("--variant", choices=["do_mppi", "mppi", *VARIANTS],
                         help="override planner.service.variant")
     args = parser.parse_args(argv)
 

@@ -12,6 +12,8 @@ import numpy as np
 
 from dompi.errors import UserError
 from dompi.msgs import Track
+from services.planner.variants import VARIANTS as _VARIANT_OVERRIDES
+from services.planner.variants import merge as _merge
 
 PLANNERS = {
     "pure_pursuit": "services.planner.baselines.pure_pursuit:PurePursuit",
@@ -21,26 +23,8 @@ PLANNERS = {
     "mpc": "services.planner.baselines.mpc:MPC",
 }
 
-# DO-MPPI with the extensions beyond the paper, switched on one at a time and together, so the
-# bench measures each against the paper's form. Values override the planner section.
-VARIANTS = {
-    "do_mppi_band": ("do_mppi", {"dynamic_obstacles": {"safety_band_m": 0.8}}),
-    "do_mppi_cov": ("do_mppi", {"dynamic_obstacles": {"covariance_growth": True}}),
-    "do_mppi_plus": ("do_mppi", {"dynamic_obstacles": {"safety_band_m": 0.8,
-                                                       "covariance_growth": True}}),
-    # A 2.5 s horizon instead of 1.5 s, with fewer samples to stay inside the 2.5 ms budget.
-    "do_mppi_long": ("do_mppi", {"optimizer": {"samples": 1200, "steps": 50}}),
-    "do_mppi_long_plus": ("do_mppi", {"optimizer": {"samples": 1200, "steps": 50},
-                                      "dynamic_obstacles": {"safety_band_m": 1.0,
-                                                            "covariance_growth": True}}),
-}
-
-
-def _merge(base: dict, extra: dict) -> dict:
-    out = dict(base)
-    for key, value in extra.items():
-        out[key] = _merge(out.get(key) or {}, value) if isinstance(value, dict) else value
-    return out
+# DO-MPPI with the extensions beyond the paper (services/planner/variants.py), by name.
+VARIANTS = {name: ("do_mppi", overrides) for name, overrides in _VARIANT_OVERRIDES.items()}
 
 
 def make_planner(name: str):
