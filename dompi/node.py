@@ -419,7 +419,8 @@ class Node:
             if query is None:
                 return
             try:
-                query.reply(query.key_expr, json.dumps(self.counters()))
+                # its own concrete key: replies to a wildcard query are consolidated per key
+                query.reply(keys.key(f"stats/{self.name}", self.robot), json.dumps(self.counters()))
             except zenoh.ZError as exc:
                 self._throttle.warning("stats", f"could not answer a stats query: {_short(exc)}")
 

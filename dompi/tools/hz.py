@@ -48,7 +48,7 @@ class RateMeter:
 DROP_WORDS = ("damaged", "dropped", "short", "malformed", "resync", "bad", "failures", "stalls")
 
 
-def publisher_drops(session, robot: str, topic: str, timeout_s: float = 0.3) -> str:
+def publisher_drops(session, robot: str, topic: str, timeout_s: float = 0.8) -> str:
     """What the nodes publishing ``topic`` say they dropped before publishing (a lidar's damaged
     revolutions, resynchronised bytes), from their stats queryables; "" when none answer."""
     parts = []
