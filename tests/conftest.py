@@ -30,6 +30,17 @@ def bus_env(endpoint: str, robot: str) -> dict:
     return env
 
 
+
+def wait_until(predicate, timeout: float = 10.0, interval: float = 0.02) -> bool:
+    """Poll ``predicate`` until it holds or ``timeout`` passes; its last value."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(interval)
+    return predicate()
+
+
 class Proc:
     """A helper or CLI process whose stdout lines and stderr are collected in files."""
 

@@ -10,6 +10,7 @@ import pytest
 from dompi.config import load
 from dompi.msgs import CmdVel, EncodeError, Odometry
 from dompi.node import Node
+from conftest import wait_until
 
 
 @pytest.fixture
@@ -27,13 +28,6 @@ def make_node(router, request):
         n.close()
 
 
-def wait_until(predicate, timeout=10.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return predicate()
 
 
 def connect(pub: Node, sub: Node, topic: str):

@@ -8,7 +8,7 @@ import sys
 import time
 
 import pytest
-from conftest import Proc, bus_env
+from conftest import Proc, bus_env, wait_until
 
 from dompi.config import load
 from dompi.msgs import BaseState, Odometry
@@ -17,13 +17,6 @@ from dompi.router import free_port
 from sim.devices.chassis import SimulatedChassis
 
 
-def wait_until(predicate, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return predicate()
 
 
 def start_bridge(spawn, channel: str, name: str = "bridge") -> Proc:

@@ -10,20 +10,13 @@ import sys
 import time
 
 import numpy as np
-from conftest import Proc, bus_env
+from conftest import Proc, bus_env, wait_until
 
 from dompi.config import load
 from dompi.msgs import Scan
 from dompi.node import Node
 
 
-def wait_until(pred, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.05)
-    return pred()
 
 
 def emulator(spawn, link, name="emulator") -> Proc:

@@ -6,6 +6,8 @@ import json
 import sys
 import time
 
+from conftest import wait_until
+
 from dompi.config import load
 from dompi.msgs import LocalPlan
 from dompi.node import Node
@@ -24,13 +26,6 @@ def watch_status(spawn):
     return node, seen
 
 
-def wait_until(predicate, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return predicate()
 
 
 def planner(spawn):

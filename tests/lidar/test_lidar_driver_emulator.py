@@ -15,6 +15,7 @@ from services.lidar import protocol as P
 from services.lidar.params import LidarParams
 from services.lidar.runner import LidarRunner
 from sim.devices.rplidar import RplidarEmulator
+from conftest import wait_until
 
 log = logging.getLogger("test.lidar")
 
@@ -37,13 +38,6 @@ class Collector:
             return [r for r in self.revs if r[0] >= t]
 
 
-def wait_until(pred, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.02)
-    return pred()
 
 
 @pytest.fixture(params=["tcp", "pty"])
