@@ -187,3 +187,27 @@ def test_missing_adapter_is_one_line_and_retried(spawn):
         bridge.close()
         if chassis is not None:
             chassis.close()
+
+
+def test_over_a_pty_to_the_chassis_process(spawn, tmp_path):
+    """The other transport: python-can slcan on a pty served by `python -m sim.devices.chassis`."""
+    link = tmp_path / "slcan0"
+    chassis = Proc([sys.executable, "-m", "sim.devices.chassis", "--pty", str(link), "--status-every", "0.5"],
+                   bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "chassis")
+    bridge = None
+    watch = None
+    try:
+        assert chassis.wait_for("simulated chassis on", 30, stream="stderr"), chassis.stderr()
+        bridge = start_bridge(spawn, str(link))
+        pub = spawn("cmd_pub", "0.3", "0.0")
+        watch = Watch(spawn)
+        assert wait_until(lambda: watch.odom and watch.odom[-1].v > 0.25, 20), bridge.stderr()
+        assert watch.link() == "ok"
+        assert chassis.wait_for("motors on", 5, stream="stderr")
+        pub.close()
+    finally:
+        if watch is not None:
+            watch.close()
+        if bridge is not None:
+            bridge.close()
+        chassis.close()

@@ -192,6 +192,25 @@ def test_router_restart_every_service_resumes_within_three_seconds(up_factory):
     assert not any(outcome["restarts"].get(s) for s in ("sim", "lidar", "tracker", "planner", "base_bridge"))
 
 
+def test_ctrl_c_stops_everything_and_says_so(up_factory):
+    up = up_factory().watch()
+    assert up.wait_for(lambda: up.moving(0.3), 60), up.output()[-3000:]
+    pids = up.state()["pids"]
+    up.proc.send_signal(signal.SIGINT)
+    rc = up.proc.wait(30)
+    out = up.output()
+    assert rc == 1                                         # interrupted before the goal: no success
+    assert "SIGINT: stopping everything" in out and "goal NOT reached (stopped)" in out
+    for name, pid in pids.items():
+        try:
+            os.kill(pid, 0)
+            alive = True
+        except ProcessLookupError:
+            alive = False
+        assert not alive, f"{name} (pid {pid}) outlived dompi up"
+    assert json.loads((up.dir / "outcome.json").read_text())["reason"] == "stopped"
+
+
 def test_garbage_on_every_topic_kills_nobody(up_factory, tmp_path):
     up = up_factory().watch()
     assert up.wait_for(lambda: up.moving(0.3), 60), up.output()[-3000:]

@@ -1,0 +1,41 @@
+"""What `dompi up` would start, without starting it: the sim wiring and the hardware wiring."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+
+from dompi.launch.up import Stack
+
+
+def args(**kw) -> argparse.Namespace:
+    base = dict(robot=None, run_dir=None, port=0, hardware=False, sim=True, scenario="crossing_walk",
+                seed=0, rerun=None, rerun_spawn=False, quiet=True)
+    base.update(kw)
+    return argparse.Namespace(**base)
+
+
+def test_sim_stack_points_the_services_at_the_simulated_devices(tmp_path):
+    s = Stack(args(run_dir=str(tmp_path), rerun=str(tmp_path / "x.rrd")))
+    assert list(s.children) == ["router", "sim", "lidar", "tracker", "planner", "base_bridge", "viz"]
+    sim, lidar, bridge = s.children["sim"].env, s.children["lidar"].env, s.children["base_bridge"].env
+    chassis_port = sim["DOMPI__SIM__SERVICE__CHASSIS"].rsplit(":", 1)[1]
+    lidar_port = sim["DOMPI__SIM__SERVICE__LIDAR"].rsplit(":", 1)[1]
+    assert bridge["CAN_INTERFACE"] == "slcan" and bridge["CAN_CHANNEL"].endswith(f":{chassis_port}")
+    assert lidar["LIDAR_PORT"] == f"socket://127.0.0.1:{lidar_port}"
+    assert bridge["DOMPI__BASE_BRIDGE__STATE_FILE"].startswith(str(tmp_path))
+    assert all(c.env["DOMPI_ROUTER"] == s.endpoint for c in s.children.values())
+    # crossing_walk's goal, in the odom frame (the start pose is its origin)
+    x, y, theta, tol = s.goal
+    assert math.hypot(x, y) > 5.0 and tol > 0.0
+
+
+def test_hardware_stack_runs_the_services_on_the_configured_devices(tmp_path):
+    s = Stack(args(run_dir=str(tmp_path), hardware=True, sim=False))
+    assert list(s.children) == ["router", "lidar", "tracker", "planner", "base_bridge"]
+    for c in s.children.values():                 # nothing points them anywhere but the config
+        for key in ("CAN_INTERFACE", "CAN_CHANNEL", "LIDAR_PORT"):
+            assert c.env.get(key) == os.environ.get(key)
+        assert not any(k.startswith("DOMPI__SIM__") for k in c.env if k not in os.environ)
+    assert s.goal is None
