@@ -143,32 +143,30 @@ def test_crossing_walk_end_to_end_with_its_recording(up_factory, tmp_path):
         assert f" - {entity} " in listing, f"{entity} missing from the recording"
 
 
-def test_killed_planner_stops_the_wheels_and_is_restarted(up_factory):
-    up = up_factory(env={"DOMPI__SIM__SERVICE__TRUTH_HZ": "100"}).watch()
+def kill_mid_run(up: Up, service: str, limit_s: float) -> tuple[int, dict, str]:
+    """Kill ``service`` while the robot drives; the wheels must be at rest within ``limit_s``,
+    then the run goes on to its end."""
     assert up.wait_for(lambda: up.moving() and up.truth[-1][1].x > 0.8, 60), up.output()[-3000:]
-    t_kill = up.kill("planner")
+    t_kill = up.kill(service)
     assert up.wait_for(lambda: up.stopped_after(t_kill) is not None, 3)
     stop_s = up.stopped_after(t_kill)
-    print(f"planner kill -9 -> wheels at rest after {stop_s * 1000:.0f} ms")
-    assert stop_s <= 0.3
+    print(f"{service} kill -9 -> wheels at rest after {stop_s * 1000:.0f} ms")
+    assert stop_s <= limit_s
     rc, outcome = up.finish()
     out = up.output()
     assert rc == 0 and outcome["reached"] and not outcome["collided"], out[-3000:]
-    assert outcome["restarts"].get("planner", 0) >= 1 and "planner exited with code -9" in out
+    assert outcome["restarts"].get(service, 0) >= 1 and f"{service} exited with code -9" in out
+    return rc, outcome, out
+
+
+def test_killed_planner_stops_the_wheels_and_is_restarted(up_factory):
+    up = up_factory(env={"DOMPI__SIM__SERVICE__TRUTH_HZ": "100"}).watch()
+    kill_mid_run(up, "planner", 0.3)          # the bridge sees its liveliness token go
 
 
 def test_killed_bridge_lets_the_firmware_stop_the_wheels_and_is_restarted(up_factory):
     up = up_factory(env={"DOMPI__SIM__SERVICE__TRUTH_HZ": "100"}).watch()
-    assert up.wait_for(lambda: up.moving() and up.truth[-1][1].x > 0.8, 60), up.output()[-3000:]
-    t_kill = up.kill("base_bridge")
-    assert up.wait_for(lambda: up.stopped_after(t_kill) is not None, 3)
-    stop_s = up.stopped_after(t_kill)
-    print(f"base_bridge kill -9 -> wheels at rest after {stop_s * 1000:.0f} ms")
-    assert stop_s <= 0.5
-    rc, outcome = up.finish()
-    out = up.output()
-    assert rc == 0 and outcome["reached"] and not outcome["collided"], out[-3000:]
-    assert outcome["restarts"].get("base_bridge", 0) >= 1
+    kill_mid_run(up, "base_bridge", 0.5)      # the firmware's command watchdog
     bridge_log = (up.dir / "logs" / "base_bridge.log").read_text()
     assert "continued the odom frame" in bridge_log
 
