@@ -3,8 +3,6 @@ feedback in, odom and base/state out. The link and the logic live in bus_link.py
 
 from __future__ import annotations
 
-import json
-import os
 import queue
 import sys
 import time
@@ -14,6 +12,7 @@ from pathlib import Path
 from dompi.msgs import CmdVel
 from dompi.node import Node, run_service
 
+from . import checkpoint
 from .bridge import BaseBridge
 from .bus_link import BusLink
 from .params import BaseBridgeParams
@@ -42,34 +41,30 @@ class BaseBridgeService:
         self.link.start()
 
     def _load_checkpoint(self) -> None:
-        path = Path(self.p.state_file) if self.p.state_file else None
-        if path is None or not path.exists():
+        if not self.p.state_file:
             return
+        path = Path(self.p.state_file)
         try:
-            state = json.loads(path.read_text())
-            age = time.time() - float(state["time"])
-            if age > self.p.state_max_age_s:
-                self.node.log.info("odometry checkpoint %s is %.0f s old: ignored", path, age)
-                return
-            self.bridge.odometry.resume(state)
-            self._resuming = True
-            self.node.log.info("odometry checkpoint %s: x %.2f y %.2f theta %.2f", path,
-                               state["x"], state["y"], state["theta"])
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            self.node.log.warning("odometry checkpoint %s unreadable (%s): starting at zero", path, exc)
+            state = checkpoint.load(path, self.p.state_max_age_s)
+        except checkpoint.CheckpointError as exc:
+            self.node.log.warning("%s: starting at zero", exc)
+            return
+        if state is None:
+            self.node.log.info("no recent odometry checkpoint at %s: starting at zero", path)
+            return
+        self.bridge.odometry.resume(state)
+        self._resuming = True
+        self.node.log.info("odometry checkpoint %s: x %.2f y %.2f theta %.2f", path,
+                           state["x"], state["y"], state["theta"])
 
     def _save_checkpoint(self) -> None:
         state = self.bridge.odometry.checkpoint()
         if not self.p.state_file or state is None:
             return
-        path = Path(self.p.state_file)
-        tmp = path.with_suffix(path.suffix + ".tmp")
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp.write_text(json.dumps(dict(state, time=time.time())))
-            os.replace(tmp, path)
+            checkpoint.save(Path(self.p.state_file), state)
         except OSError as exc:
-            self.node.warn_throttled("checkpoint", f"cannot write the odometry checkpoint {path}: {exc}")
+            self.node.warn_throttled("checkpoint", f"cannot write the odometry checkpoint {self.p.state_file}: {exc}")
 
     def on_source(self, alive: bool) -> None:
         if not alive:

@@ -126,7 +126,7 @@ class PlannerService:
             scan_pose=scan_pose, tracks=list(self.tracks.tracks) if self.tracks else [])
         cmd = self.planner.plan(obs)
         status = cmd.info.get("status", "ok")
-        if self.planner.last_cycle_ms > 2.0 * 1e3 / self.p.rate_hz / 2:
+        if self.planner.last_cycle_ms > 0.5 * 1e3 / self.p.rate_hz:   # over half a period
             last = self.planner.last
             parts = ", ".join(f"{k} {v:.1f}" for k, v in (getattr(last, "timing_ms", None) or {}).items())
             self.node.warn_throttled("slow-cycle", f"slow cycle: {self.planner.last_cycle_ms:.1f} ms "

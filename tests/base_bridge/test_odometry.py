@@ -77,3 +77,21 @@ def test_a_checkpoint_after_a_chassis_restart_keeps_the_pose():
     assert b.on_travel(3, 3, 1.0) is False and b.x == pytest.approx(0.4)
     b.on_travel(103, 103, 1.02)
     assert b.x == pytest.approx(0.5) and "afresh" in b.resumed
+
+
+def test_checkpoint_files(tmp_path):
+    import json
+    import time as _time
+
+    from services.base_bridge import checkpoint
+
+    path = tmp_path / "odom.json"
+    assert checkpoint.load(path, 60) is None
+    checkpoint.save(path, {"x": 1.0, "y": 2.0, "theta": 0.5, "left_mm": 10, "right_mm": 20, "imu_yaw": None})
+    assert checkpoint.load(path, 60)["y"] == 2.0
+    old = json.loads(path.read_text())
+    path.write_text(json.dumps(dict(old, time=_time.time() - 120)))
+    assert checkpoint.load(path, 60) is None                  # too old to trust
+    path.write_text("{not json")
+    with pytest.raises(checkpoint.CheckpointError, match="unreadable"):
+        checkpoint.load(path, 60)
