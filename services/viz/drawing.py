@@ -12,6 +12,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from dompi.geometry import rect_corners
+from dompi.rerun_style import closed, cost_colors
 
 
 def blueprint() -> rrb.Blueprint:
@@ -26,12 +27,8 @@ def blueprint() -> rrb.Blueprint:
     ), collapse_panels=True)
 
 
-def _closed(c: np.ndarray) -> np.ndarray:
-    return np.vstack([c, c[:1]])
-
-
 def robot(x: float, y: float, theta: float, length: float, width: float) -> None:
-    rr.log("world/robot", rr.LineStrips2D([_closed(rect_corners(x, y, theta, length / 2, width / 2))],
+    rr.log("world/robot", rr.LineStrips2D([closed(rect_corners(x, y, theta, length / 2, width / 2))],
                                           colors=[0, 120, 255], radii=0.015))
 
 
@@ -59,13 +56,8 @@ def local_plan(msg) -> None:
     if len(msg.trajectory):
         rr.log("world/plan/chosen", rr.LineStrips2D([msg.trajectory[:, :2]], colors=[0, 90, 255], radii=0.02))
     if len(msg.samples):
-        c = np.asarray(msg.sample_costs, np.float64)
-        finite = np.isfinite(c)
-        lo = c[finite].min() if finite.any() else 0.0
-        span = np.ptp(c[finite]) if finite.any() else 1.0
-        shade = np.clip(np.where(finite, (c - lo) / (span or 1.0), 1.0), 0.0, 1.0)
-        colors = np.column_stack([255 * shade, 255 * (1 - shade), np.full_like(shade, 60)]).astype(np.uint8)
-        rr.log("world/plan/samples", rr.LineStrips2D(list(msg.samples[:, :, :2]), colors=colors, radii=0.008))
+        rr.log("world/plan/samples", rr.LineStrips2D(list(msg.samples[:, :, :2]),
+                                                     colors=cost_colors(msg.sample_costs), radii=0.008))
     if len(msg.predictions):
         rr.log("world/plan/predictions", rr.Points2D(msg.predictions.reshape(-1, 2), radii=0.03,
                                                      colors=[255, 140, 0, 90]))

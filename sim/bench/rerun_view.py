@@ -14,10 +14,8 @@ import numpy as np
 import rerun as rr
 
 from dompi.geometry import rect_corners
-
-
-def _closed(corners: np.ndarray) -> np.ndarray:
-    return np.vstack([corners, corners[:1]])
+from dompi.rerun_style import closed as _closed
+from dompi.rerun_style import cost_colors
 
 
 class EpisodeRecorder:
@@ -67,12 +65,8 @@ class EpisodeRecorder:
             rr.log(f"{p}/plan/chosen", rr.LineStrips2D([last.optimal[:, :2]], colors=[0, 90, 255],
                                                        radii=0.02))
             if len(last.samples):
-                c = np.asarray(last.sample_costs, dtype=np.float64)
-                span = np.ptp(c[np.isfinite(c)]) if np.isfinite(c).any() else 1.0
-                shade = np.clip((c - np.nanmin(c)) / (span or 1.0), 0, 1)
-                colors = np.column_stack([255 * shade, 255 * (1 - shade), np.full_like(shade, 80)])
                 rr.log(f"{p}/plan/samples", rr.LineStrips2D(list(last.samples[:, :, :2]),
-                                                            colors=colors.astype(np.uint8)))
+                                                            colors=cost_colors(last.sample_costs)))
             preds = getattr(last, "predictions", None)
             if preds is not None and len(preds):
                 rr.log(f"{p}/plan/predictions", rr.Points2D(preds.reshape(-1, 2), radii=0.03,
