@@ -142,6 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
     out = p.add_mutually_exclusive_group()
     out.add_argument("--rerun", metavar="FILE.rrd", help="record the run to a Rerun file")
     out.add_argument("--rerun-spawn", action="store_true", help="show the run in a Rerun viewer")
+    p.add_argument("--goal", nargs="+", type=_number, metavar="X Y [THETA]",
+                   help="the goal in odom (metres, rad) instead of the scenario's; with --hardware, the only goal")
     p.add_argument("--until-goal", action="store_true", help="stop when the goal is reached")
     p.add_argument("--timeout", type=float, metavar="SEC", help="give up after this long")
     p.add_argument("--port", type=int, help="router port (0: any free one; default zenoh.router's)")

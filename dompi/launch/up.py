@@ -45,6 +45,7 @@ class Stack:
         self.endpoint = f"tcp/127.0.0.1:{self.router_port}"
         self.children: dict[str, Child] = {}
         self.goal = None                 # (x, y, theta, tolerance) in odom
+        self.timeout_s = 0.0
         self.scenario_name = ""
         self._build()
 
@@ -90,6 +91,11 @@ class Stack:
             self._add("base_bridge", _py("-m", "services.base_bridge"), CAN_INTERFACE="slcan",
                       CAN_CHANNEL=f"socket://127.0.0.1:{chassis}",
                       DOMPI__BASE_BRIDGE__STATE_FILE=str(self.run_dir / "odom.json"))
+        goal = getattr(a, "goal", None)
+        if goal:
+            theta = goal[2] if len(goal) > 2 else None
+            self.goal = (float(goal[0]), float(goal[1]), theta, getattr(a, "tolerance", None) or 0.25)
+            self.timeout_s = getattr(self, "timeout_s", 120.0)
         if a.rerun or a.rerun_spawn:
             viz = ["--spawn"] if a.rerun_spawn else ["--save", str(Path(a.rerun).resolve())]
             self._add("viz", _py("-m", "services.viz", *viz))
@@ -145,6 +151,8 @@ class Stack:
 def run(args) -> int:
     if args.hardware and args.sim:
         raise UserError("choose --sim or --hardware, not both")
+    if getattr(args, "goal", None) is not None and len(args.goal) not in (2, 3):
+        raise UserError("--goal takes X Y or X Y THETA (metres, radians, in odom)")
     stack = Stack(args)
     say(f"{'up':<11}| run directory {stack.run_dir} (logs, up.json, outcome.json); router {stack.endpoint}")
     stop = {"flag": False}

@@ -39,3 +39,10 @@ def test_hardware_stack_runs_the_services_on_the_configured_devices(tmp_path):
             assert c.env.get(key) == os.environ.get(key)
         assert not any(k.startswith("DOMPI__SIM__") for k in c.env if k not in os.environ)
     assert s.goal is None
+
+
+def test_a_goal_on_the_command_line_replaces_the_scenarios(tmp_path):
+    s = Stack(args(run_dir=str(tmp_path), hardware=True, sim=False, goal=[4.0, -1.0]))
+    assert s.goal == (4.0, -1.0, None, 0.25)
+    s = Stack(args(run_dir=str(tmp_path), goal=[3.0, 0.0, 1.5]))
+    assert s.goal[:3] == (3.0, 0.0, 1.5)
