@@ -113,9 +113,17 @@ class Stack:
     # ------------------------------------------------------------------ lifecycle
 
     def start(self) -> None:
+        import socket
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+            # REUSEADDR: the last run's TIME_WAIT connections do not count, a listener does
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            try:
+                probe.bind(("127.0.0.1", self.router_port))
+            except OSError:
+                raise UserError(f"port {self.router_port} is taken (another router, or another dompi up?): "
+                                "stop it, or give --port 0 for a free one") from None
         router = self.children["router"]
         router.start()
-        import socket
         deadline = time.monotonic() + 15.0
         while True:
             try:
