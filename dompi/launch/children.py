@@ -13,14 +13,26 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 _print_lock = threading.Lock()
+_status = {"line": ""}          # the live status line on a terminal, redrawn under each log line
 
 
 def say(line: str, stream=None) -> None:
-    """One line to the terminal without tearing another child's line."""
+    """One line to the terminal without tearing another child's line (or the status line)."""
     with _print_lock:
         out = stream or sys.stdout
-        out.write(line + "\n")
+        if _status["line"]:
+            out.write("\r\033[K" + line + "\n" + _status["line"] + "\r")
+        else:
+            out.write(line + "\n")
         out.flush()
+
+
+def show_status(line: str) -> None:
+    """Draw (or with "" clear) the one-line status at the bottom of a terminal."""
+    with _print_lock:
+        sys.stdout.write("\r\033[K" + line + ("\r" if line else ""))
+        sys.stdout.flush()
+        _status["line"] = line
 
 
 @dataclass

@@ -21,7 +21,7 @@ from ..config import load
 from ..errors import UserError
 from ..node import Node
 from ..router import free_port
-from .children import Child, child_env, say
+from .children import Child, child_env, say, show_status
 from .monitor import Monitor
 
 SERVICE_ORDER = ("sim", "lidar", "tracker", "planner", "base_bridge", "viz")
@@ -217,9 +217,8 @@ def run(args) -> int:
                             break
             if now >= next_status:
                 line = monitor.status_line(now - t0)
-                if tty and not args.quiet:
-                    sys.stdout.write("\r\033[K" + line + "\r")
-                    sys.stdout.flush()
+                if tty:
+                    show_status(line)
                 else:
                     say(f"{'status':<11}| {line}")
                 next_status = now + (1.0 if tty else 5.0)
@@ -228,7 +227,7 @@ def run(args) -> int:
                 break
     finally:
         if tty:
-            sys.stdout.write("\n")
+            show_status("")
         node.close()
         stack.stop()
     s = monitor.seen
