@@ -30,12 +30,14 @@ def bus_settings(p: CanParams, env=os.environ) -> dict:
 
 
 class BusLink:
-    def __init__(self, p: CanParams, log, on_open: Callable[[], None], throttle_s: float = 5.0):
+    def __init__(self, p: CanParams, log, on_open: Callable[[], None], throttle_s: float = 5.0,
+                 on_frame: Callable[[], None] = lambda: None):
         self.p = p
         self.settings = bus_settings(p)
         self.log = log
         self._throttle = Throttle(log, throttle_s)
         self._on_open = on_open
+        self._on_frame = on_frame          # a frame is queued (the service wakes its node)
         self.frames: queue.SimpleQueue[tuple[can.Message, float]] = queue.SimpleQueue()
         self._bus: can.BusABC | None = None
         self._lock = threading.Lock()
@@ -118,6 +120,7 @@ class BusLink:
                 continue
             if msg is not None:
                 self.frames.put((msg, time.monotonic()))
+                self._on_frame()
 
     def stop(self, last_frames: list[can.Message] = ()) -> None:
         """Send the parting frames (zero velocity, standby), then close the port."""

@@ -26,7 +26,8 @@ class BaseBridgeService:
         self.bridge = BaseBridge(params)
         self._opened = queue.SimpleQueue()
         self.link = BusLink(params.can, node.log, on_open=lambda: self._opened.put(True),
-                            throttle_s=node.config.node.log_throttle_s)
+                            throttle_s=node.config.node.log_throttle_s,
+                            on_frame=lambda: node.call_soon(self.drain_frames))
         self._last_link = None
         self._last_faults = 0
         self._next_state = 0.0
@@ -81,6 +82,20 @@ class BaseBridgeService:
             self.bridge.counters.tx_frames += 1
         self.bridge.counters.tx_errors = self.link.tx_errors
 
+    def drain_frames(self) -> None:
+        """Every received frame into the bridge; odom out the moment a travel frame arrives."""
+        while True:
+            try:
+                msg, t = self.link.frames.get_nowait()
+            except queue.Empty:
+                return
+            odom = self.bridge.on_frame(msg, t)
+            if self._resuming and self.bridge.odometry.resumed:
+                self.node.log.info("odometry: %s", self.bridge.odometry.resumed)
+                self._resuming = False
+            if odom is not None and self.node.connected:
+                self.node.publish("odom", odom)
+
     def on_period(self) -> None:
         now = time.monotonic()
         while True:
@@ -92,17 +107,7 @@ class BaseBridgeService:
             for frame in self.bridge.startup_frames(now):
                 self._send(frame)
         self.bridge.set_bus_open(self.link.is_open)
-        while True:
-            try:
-                msg, t = self.link.frames.get_nowait()
-            except queue.Empty:
-                break
-            odom = self.bridge.on_frame(msg, t)
-            if self._resuming and self.bridge.odometry.resumed:
-                self.node.log.info("odometry: %s", self.bridge.odometry.resumed)
-                self._resuming = False
-            if odom is not None:
-                self.node.publish("odom", odom)
+        self.drain_frames()
         if self.bridge.bus_needs_reopen():
             self.bridge.counters.bus_reopens += 1
             self.bridge.set_bus_open(False)
