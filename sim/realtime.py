@@ -56,6 +56,12 @@ class OdomFrame:
         ox, oy = self.point(x, y)
         return float(ox), float(oy), math.atan2(math.sin(th - self.th0), math.cos(th - self.th0))
 
+    def goal(self, goal: tuple[float, float, float | None]) -> tuple[float, float, float | None]:
+        """A scenario goal (world x, y, optional heading) in odom."""
+        x, y = self.point(goal[0], goal[1])
+        th = None if goal[2] is None else math.atan2(math.sin(goal[2] - self.th0), math.cos(goal[2] - self.th0))
+        return float(x), float(y), th
+
     def world_point(self, x, y):
         return self.x0 + self.c * x - self.s * y, self.y0 + self.s * x + self.c * y
 
@@ -134,9 +140,3 @@ class RealTimeWorld:
             peds, ids = np.zeros((0, 5)), np.zeros(0, np.int64)
         return SimTruth(stamp=stamp, sim_time=w.t, x=x, y=y, theta=th, v=w.robot.v, w=w.robot.w,
                         pedestrians=peds, pedestrian_ids=ids, collision=w.collided)
-
-    def goal_in_odom(self) -> tuple[float, float, float | None]:
-        gx, gy, gth = self.episode.goal
-        x, y = self.frame.point(gx, gy)
-        th = None if gth is None else math.atan2(math.sin(gth - self.frame.th0), math.cos(gth - self.frame.th0))
-        return float(x), float(y), th

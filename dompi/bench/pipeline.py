@@ -55,8 +55,7 @@ def run(args) -> int:
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
-            s = monitor.seen
-            if s.status.startswith("idle: no goal") and s.odom is not None:
+            if monitor.ready_for_goal():
                 break
             time.sleep(0.05)
         else:

@@ -66,6 +66,14 @@ class Monitor:
     def on_base(self, m: BaseState) -> None:
         self.seen.base = m
 
+    def ready_for_goal(self) -> bool:
+        """Tracker, planner and bridge alive, odometry flowing, the planner idle for want of a goal
+        (at start, or after a restart lost it)."""
+        s, now = self.seen, time.monotonic()
+        return all(s.alive.get(n) for n in ("tracker", "planner", "base_bridge")) \
+            and s.odom is not None and now - s.odom_at < 0.5 \
+            and s.status.startswith("idle: no goal") and now - s.status_at < 0.5
+
     def send_goal(self, x: float, y: float, theta: float | None, tolerance: float) -> None:
         self.node.publish("goal", Goal(x=x, y=y, theta=theta, tolerance=tolerance))
 

@@ -75,11 +75,7 @@ class Stack:
             scenario = load_scenario(a.scenario or svc.scenario)
             seed = svc.seed if a.seed is None else a.seed
             ep = scenario.episode(seed, np.random.default_rng([seed, 0]))
-            frame = OdomFrame(ep.start)
-            gx, gy = frame.point(ep.goal[0], ep.goal[1])
-            gth = None if ep.goal[2] is None else math.atan2(math.sin(ep.goal[2] - ep.start[2]),
-                                                             math.cos(ep.goal[2] - ep.start[2]))
-            self.goal = (float(gx), float(gy), gth, ep.goal_tolerance_m)
+            self.goal = (*OdomFrame(ep.start).goal(ep.goal), ep.goal_tolerance_m)
             self.timeout_s = ep.timeout_s
             self.scenario_name = scenario.name
             self._add("sim", _py("-m", "sim"), DOMPI__SIM__SERVICE__CHASSIS=f"tcp:127.0.0.1:{chassis}",
@@ -194,10 +190,7 @@ def run(args) -> int:
             stack.supervise(False)
             s = monitor.seen
             if stack.goal and reached_at is None:
-                ready = all(s.alive.get(n) for n in ("tracker", "planner", "base_bridge")) \
-                    and s.odom is not None and now - s.odom_at < 0.5 and s.status.startswith("idle: no goal") \
-                    and now - s.status_at < 0.5
-                if ready and now - last_goal_send > 1.0:
+                if monitor.ready_for_goal() and now - last_goal_send > 1.0:
                     monitor.send_goal(*stack.goal)
                     last_goal_send = now
                     if goal_sent_at is None:

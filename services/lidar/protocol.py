@@ -301,13 +301,10 @@ def interpolate_capsules(start_q6: np.ndarray, offset_q3: np.ndarray) -> np.ndar
 
 
 def capsule_points(prev: Capsule, cur: Capsule) -> tuple[np.ndarray, np.ndarray]:
-    """The 32 samples of ``prev``: angles spread evenly from prev's start angle to cur's, less
-    each sample's offset. Returns (angle_q6 as float in [0, 360·64), dist_q2)."""
-    diff_q6 = cur.start_angle_q6 - prev.start_angle_q6
-    if diff_q6 < 0:
-        diff_q6 += FULL_CIRCLE_Q6
-    nominal = prev.start_angle_q6 + diff_q6 * _K32 / CAPSULE_SAMPLES
-    return np.mod(nominal - prev.offset_q3 * 8.0, FULL_CIRCLE_Q6), prev.dist_q2
+    """The 32 samples of ``prev`` (angle_q6 as float in [0, 360·64), dist_q2), with ``cur``'s
+    start angle closing the interpolation."""
+    starts = np.array([prev.start_angle_q6, cur.start_angle_q6], np.int64)
+    return interpolate_capsules(starts, prev.offset_q3[None, :])[0], prev.dist_q2
 
 
 _K32 = np.arange(CAPSULE_SAMPLES, dtype=np.float64)

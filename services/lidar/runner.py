@@ -48,9 +48,7 @@ class LidarRunner:
         total = asdict(self._done)
         if self._stream is not None:
             for k, v in asdict(self._stream.counters).items():
-                if isinstance(v, int):
-                    total[k] += v
-        total.pop("extra", None)
+                total[k] += v
         total.update(sessions=self.sessions, failures=self.failures, mode=self.mode,
                      health_warnings=self.health_warnings, health_errors=self.health_errors,
                      descriptor_junk_bytes=self._driver.skipped_bytes if self._driver else 0)
@@ -76,8 +74,7 @@ class LidarRunner:
         s, self._stream = self._stream, None
         if s is not None:
             for k, v in asdict(s.counters).items():
-                if isinstance(v, int):
-                    setattr(self._done, k, getattr(self._done, k) + v)
+                setattr(self._done, k, getattr(self._done, k) + v)
 
     def _check_health(self, d: RplidarDriver) -> None:
         for attempt in range(1, self.p.health_retries + 1):

@@ -5,7 +5,7 @@ a start is never reported."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,7 +31,6 @@ class StreamCounters:
     revolutions: int = 0
     damaged_revolutions: int = 0  # dropped because damage fell inside them
     short_revolutions: int = 0    # dropped: far fewer samples than the usual revolution
-    extra: dict = field(default_factory=dict)
 
 
 class RevolutionAssembler:

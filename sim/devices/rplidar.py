@@ -246,9 +246,8 @@ class RplidarEmulator:
         for cut in np.flatnonzero(wrap_before):
             self._rev_angles.append(angles[lo:cut])
             self._rev_dists.append(dists[lo:cut])
-            if self._rev_angles:
-                self.given.append(GivenRevolution(self._rev_index, np.concatenate(self._rev_angles),
-                                                  np.concatenate(self._rev_dists)))
+            self.given.append(GivenRevolution(self._rev_index, np.concatenate(self._rev_angles),
+                                              np.concatenate(self._rev_dists)))
             self._rev_index += 1
             self._rev_angles, self._rev_dists = [], []
             lo = cut
