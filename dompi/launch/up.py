@@ -24,6 +24,9 @@ from ..router import free_port
 from .children import Child, child_env, say, show_status
 from .monitor import Monitor
 
+# The planner stops on its odometry; the ground truth may be off by the odometry's drift.
+ODOMETRY_ALLOWANCE_M = 0.15
+
 SERVICE_ORDER = ("sim", "lidar", "tracker", "planner", "base_bridge", "viz")
 STOP_ORDER = ("planner", "tracker", "lidar", "viz", "base_bridge", "sim")   # commands stop first
 
@@ -180,6 +183,7 @@ def run(args) -> int:
     goal_sent_at = None
     last_goal_send = -math.inf
     reached_at = None
+    final_distance = None
     next_status = t0
     tty = sys.stdout.isatty()
     reason = "stopped"
@@ -202,8 +206,9 @@ def run(args) -> int:
                 pose = monitor.pose()
                 if goal_sent_at is not None and pose is not None:
                     d = math.hypot(pose[0] - stack.goal[0], pose[1] - stack.goal[1])
-                    if d <= stack.goal[3] and s.status.startswith("goal reached"):
+                    if s.status.startswith("goal reached") and d <= stack.goal[3] + ODOMETRY_ALLOWANCE_M:
                         reached_at = now
+                        final_distance = d
                         say(f"{'up':<11}| goal reached {now - goal_sent_at:.1f} s after it was sent")
                         if args.until_goal:
                             reason = "goal reached"
@@ -228,6 +233,7 @@ def run(args) -> int:
     outcome = {
         "scenario": stack.scenario_name, "reached": reached, "reason": reason,
         "time_s": (reached_at - goal_sent_at) if reached else None,
+        "goal_distance_m": final_distance,       # ground truth (sim) or odometry, when it stopped
         "startup_s": (goal_sent_at - t0) if goal_sent_at else None,
         "collided": s.collided,
         "min_distance_m": s.min_gap_m if math.isfinite(s.min_gap_m) else None,

@@ -41,6 +41,7 @@ class PlannerService:
         self.goal: Goal | None = None
         self.history = PoseHistory()
         self.published_path = None
+        self._path_published_at = -1e9
         self.reached_logged = False
         if self.p.numba_threads:
             import numba
@@ -137,8 +138,11 @@ class PlannerService:
                 self.reached_logged = True
         self.publish(cmd.v, cmd.w, status, t0)
         window = self.planner._window
-        if window is not None and window.path is not self.published_path:
+        # on change, and once a second after: a viewer or tool that joins late still gets it
+        if window is not None and (window.path is not self.published_path
+                                   or time.monotonic() - self._path_published_at > 1.0):
             self.published_path = window.path
+            self._path_published_at = time.monotonic()
             self.node.publish("plan", Path(poses=window.path.astype(np.float64)))
 
     def publish(self, v: float, w: float, status: str, t0: float) -> None:

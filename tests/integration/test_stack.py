@@ -20,6 +20,8 @@ from dompi.msgs import CmdVel, Odometry, Scan, SimTruth, Tracks
 from dompi.node import Node
 
 TIMEOUT_S = 150
+# a whole run: a cold start compiles every kernel, then the drive, then the shutdown
+pytestmark = pytest.mark.timeout(TIMEOUT_S + 120)
 
 
 class Up:
