@@ -202,7 +202,7 @@ def test_over_a_pty_to_the_chassis_process(spawn, tmp_path):
         pub = spawn("cmd_pub", "0.3", "0.0")
         watch = Watch(spawn)
         assert wait_until(lambda: watch.odom and watch.odom[-1].v > 0.25, 20), bridge.stderr()
-        assert watch.link() == "ok"
+        assert wait_until(lambda: watch.link() == "ok", 2)     # base/state comes at 10 Hz
         assert chassis.wait_for("motors on", 5, stream="stderr")
         pub.close()
     finally:
