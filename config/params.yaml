@@ -197,6 +197,30 @@ base_bridge:
   state_file: ""                  # odometry checkpoint so a restarted bridge keeps the odom frame
   state_max_age_s: 3600.0
 
+safety:                           # the layer between the planner and CAN (dompi/safety), run by the
+                                  # base bridge on every command and every scan, and by the lockstep bench
+  enabled: true                   # false only to reproduce the paper's bench without it
+  footprint_length_m: 0.60
+  footprint_width_m: 0.50
+  brake_decel_mps2: 3.0           # fields are sized with this; the firmware's quick-stop ramp is 6 m/s²
+                                  # (firmware/core/params.c): half of it for floors, load and motor lag
+  brake_yaw_decel_rps2: 6.0
+  actuator_delay_s: 0.10          # command on CAN until the wheels follow (motor lag, CAN, firmware tick)
+  command_period_s: 0.02          # one base_bridge command period: the next check comes this much later
+  margin_m: 0.10                  # kept between the body and any return once stopped
+  scan_timeout_s: 0.3             # no valid scan newer than this => timeout_action
+  timeout_action: stop            # stop, or creep at creep_speed_mps
+  creep_speed_mps: 0.1
+  min_valid_fraction: 0.05        # a scan with fewer valid beams is bad (a blinded or broken lidar)
+  moving_speed_mps: 0.05          # below this the present motion counts as rest
+  warning: {enabled: true, time_s: 1.0, speed_mps: 0.4}   # a return within 1 s at the requested speed caps |v|
+  tracks:                         # people from the tracker, predicted over the stopping time
+    enabled: true
+    confirmed_only: true
+    padding_m: 0.05
+    max_age_s: 0.5
+    max_speed_mps: 3.0
+
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)
   baudrate: 115200                # A2M8 (the A2M12 runs at 256000)

@@ -25,7 +25,7 @@ from .errors import UserError
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_PATH = REPO_ROOT / "config" / "params.yaml"
-SECTIONS = ("zenoh", "node", "lidar", "tracker", "planner", "base_bridge", "sim", "bench", "viz")
+SECTIONS = ("zenoh", "node", "lidar", "tracker", "planner", "base_bridge", "safety", "sim", "bench", "viz")
 _ENV_PREFIX = "DOMPI__"
 _ENDPOINT = re.compile(r"^(tcp|udp|tls|quic|ws|unixsock-stream)/.+$")
 

@@ -1,0 +1,177 @@
+"""The geometry of the protective field, exact and compiled: how long the robot may keep a
+motion before its footprint touches a point, and whether a braking motion meets a moving circle.
+
+Under a constant body twist (v, ω) the robot turns about its instantaneous centre of rotation
+(ICR) at (0, v/ω) in its own frame, so every world-fixed point circles that centre the other way
+round. The time to contact is the first angle at which that circle enters the footprint
+rectangle, divided by ω: no sampling of the sweep, and no swept polygon to build. Straight motion
+(ω = 0) is the limit where the point slides along x.
+
+Times are in *requested seconds*: the time the robot would take at the requested twist. Scaling
+the command by s keeps the curvature and divides the progress rate by s, which is how the layer
+turns a free time into the largest safe speed (``largest_scale``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+INF = math.inf
+_TWO_PI = 2.0 * math.pi
+STRAIGHT_W = 1e-6      # |ω| below this (rad/s) is straight motion
+STILL = 1e-9           # |v| and |ω| both below this: no motion
+
+
+@njit(cache=True)
+def _inside(x, y, x0, x1, h):
+    return x0 <= x <= x1 and -h <= y <= h
+
+
+@njit(cache=True)
+def _deepening(x, y, dx, dy, x0, x1, h):
+    """A point inside [x0, x1] × [-h, h] moving by (dx, dy): does it go further in from its
+    nearest side? (Moving along or out of that side is not deepening.)"""
+    d_front, d_back, d_left, d_right = x1 - x, x - x0, h - y, y + h
+    m = min(d_front, d_back, d_left, d_right)
+    if m == d_front:
+        return dx < 0.0
+    if m == d_back:
+        return dx > 0.0
+    if m == d_left:
+        return dy < 0.0
+    return dy > 0.0
+
+
+@njit(cache=True)
+def _entry_angle(x, y, cy, x0, x1, h):
+    """The clockwise rotation about (0, cy) after which the point (x, y), now outside the
+    rectangle [x0, x1] × [-h, h], first lies on its boundary; inf if its circle misses it."""
+    rx, ry = x, y - cy
+    rho2 = rx * rx + ry * ry
+    a0 = math.atan2(ry, rx)
+    best = INF
+    for k in range(4):
+        for sign in (-1.0, 1.0):
+            if k < 2:       # vertical sides x = x0, x1
+                ex = x0 if k == 0 else x1
+                d = rho2 - ex * ex
+                if d < 0.0:
+                    continue
+                qx, qy = ex, cy + sign * math.sqrt(d)
+                if qy < -h or qy > h:
+                    continue
+            else:           # horizontal sides y = -h, h
+                ey = -h if k == 2 else h
+                d = rho2 - (ey - cy) * (ey - cy)
+                if d < 0.0:
+                    continue
+                qx, qy = sign * math.sqrt(d), ey
+                if qx < x0 or qx > x1:
+                    continue
+            beta = math.atan2(qy - cy, qx)
+            delta = (a0 - beta) % _TWO_PI
+            if delta < best:
+                best = delta
+    return best
+
+
+@njit(cache=True)
+def _point_time(x, y, v, w, x0, x1, h, hl, hw):
+    """Requested seconds at (v, ω) until the point (robot frame) meets the rectangle
+    [x0, x1] × [-h, h] (the footprint inflated by the margin); 0 for a point in the margin that
+    the motion takes deeper, the un-inflated footprint's contact time for one it does not."""
+    if abs(w) < STRAIGHT_W:
+        if abs(v) < STILL:
+            return INF
+        dx, dy = -v, 0.0
+    else:
+        dx, dy = w * (y - v / w), -w * x   # -ω × (p - ICR): the point's velocity relative to the body
+    if _inside(x, y, x0, x1, h):
+        if _deepening(x, y, dx, dy, x0, x1, h):
+            return 0.0
+        if _inside(x, y, -hl, hl, hw):
+            return INF          # inside the body itself and leaving: the body or noise, not an obstacle
+        x0, x1, h = -hl, hl, hw  # in the margin, moving along or away: only real contact counts
+    if abs(w) < STRAIGHT_W:
+        if y < -h or y > h:
+            return INF
+        if v > 0.0:
+            return (x - x1) / v if x >= x1 else INF
+        return (x0 - x) / -v if x <= x0 else INF
+    if w > 0.0:
+        return _entry_angle(x, y, v / w, x0, x1, h) / w
+    # ω < 0: mirror in y, which turns it into ω > 0 with the ICR mirrored as well
+    return _entry_angle(x, -y, v / -w, x0, x1, h) / -w
+
+
+@njit(cache=True)
+def free_time(xs, ys, v, w, hl, hw, margin):
+    """The smallest time to contact over the points, and the index of that point (-1: none)."""
+    x0, x1, h = -hl - margin, hl + margin, hw + margin
+    best, arg = INF, -1
+    for i in range(xs.shape[0]):
+        t = _point_time(xs[i], ys[i], v, w, x0, x1, h, hl, hw)
+        if t < best:
+            best, arg = t, i
+    return best, arg
+
+
+@njit(cache=True)
+def times_to_contact(xs, ys, v, w, hl, hw, margin):
+    """Every point's time to contact (for drawing which returns are in the field)."""
+    x0, x1, h = -hl - margin, hl + margin, hw + margin
+    out = np.empty(xs.shape[0])
+    for i in range(xs.shape[0]):
+        out[i] = _point_time(xs[i], ys[i], v, w, x0, x1, h, hl, hw)
+    return out
+
+
+@njit(cache=True)
+def largest_scale(t_free, latency, beta):
+    """The largest s in [0, 1] with s·latency + s²/(2β) <= t_free: at s times the requested
+    twist, running on for ``latency`` and then braking at β (requested seconds per s²), the robot
+    stops within the free time."""
+    if t_free <= 0.0:
+        return 0.0
+    if t_free == INF:
+        return 1.0
+    s = beta * (-latency + math.sqrt(latency * latency + 2.0 * t_free / beta))
+    return min(max(s, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _pose_at(v, w, p):
+    """The body pose after p requested seconds at (v, ω), from the origin."""
+    if abs(w) < STRAIGHT_W:
+        return v * p, 0.0, 0.0
+    th = w * p
+    r = v / w
+    return r * math.sin(th), r * (1.0 - math.cos(th)), th
+
+
+@njit(cache=True)
+def braking_meets_circles(cx, cy, cvx, cvy, cr, v, w, s, latency, beta, hl, hw, dt):
+    """Does the body, at s times (v, ω) for ``latency`` and then braking at β to rest, come
+    within a circle (centre moving at constant velocity, robot frame at t = 0)? Checked every dt."""
+    t_stop = latency + s / beta
+    n = int(math.ceil(t_stop / dt)) + 1
+    for k in range(n + 1):
+        t = min(k * dt, t_stop)
+        if t <= latency:
+            p = s * t
+        else:
+            tb = t - latency
+            p = s * latency + s * tb - 0.5 * beta * tb * tb
+        bx, by, bth = _pose_at(v, w, p)
+        c, sn = math.cos(bth), math.sin(bth)
+        for j in range(cx.shape[0]):
+            ox, oy = cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by
+            lx, ly = c * ox + sn * oy, -sn * ox + c * oy
+            qx, qy = abs(lx) - hl, abs(ly) - hw
+            out = math.hypot(max(qx, 0.0), max(qy, 0.0))
+            if out + min(max(qx, qy), 0.0) < cr[j]:
+                return True
+    return False

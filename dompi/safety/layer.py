@@ -1,0 +1,286 @@
+"""The safety layer: the latest scan (and, optionally, tracks) against a requested (v, ω).
+
+Pure: no Zenoh, no clock of its own. The base bridge runs it on every command it sends and on
+every scan; the lockstep bench runs it between the planner and the simulated robot. What it
+guarantees is the property in tests/safety: from the command it returns, a robot that runs on
+for the configured latency and then brakes at the configured deceleration stops before its
+footprint, grown by the margin, reaches any return of the scan it was given.
+
+Actions, strongest last:
+- ``clear``: sent as requested;
+- ``slowdown``: a return inside the warning field; |v| capped (Nav2 ``slowdown``);
+- ``approach``: a return or a person inside the protective field of the requested speed; the
+  largest speed along the same curvature whose field is clear (Nav2 ``approach``, sized from
+  braking instead of a fixed time);
+- ``stop``: nothing along the requested motion is safe, or the robot's present motion cannot
+  stop before a return;
+- ``no_scan``: no valid scan within the timeout (stop, or creep if configured).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import field as fld
+from .params import SafetyParams
+
+ACTIONS = ("clear", "slowdown", "approach", "stop", "no_scan", "off")
+LIMITING = ("approach", "stop", "no_scan")   # these ask the chassis for its quick-stop ramp
+
+
+@dataclass
+class Decision:
+    v: float
+    w: float
+    action: str
+    reason: str = ""
+    requested: tuple = (0.0, 0.0)
+    free_time_s: float = math.inf          # requested seconds to the first contact
+    trigger: np.ndarray | None = None      # robot-frame point (x, y) that limited, if any
+
+    @property
+    def limited(self) -> bool:
+        return self.action in LIMITING
+
+    @property
+    def quick_stop(self) -> bool:
+        return self.limited and (abs(self.v) < abs(self.requested[0]) - 1e-9
+                                 or abs(self.w) < abs(self.requested[1]) - 1e-9)
+
+
+@dataclass
+class SafetyCounters:
+    scans: int = 0
+    bad_scans: int = 0          # absurd scans: too few valid beams, a beam grid that is not 360°
+    old_scans: int = 0          # out of order or duplicate stamps
+    checks: int = 0
+    clear: int = 0
+    slowdown: int = 0
+    approach: int = 0
+    stop: int = 0
+    no_scan: int = 0
+    off: int = 0
+    last_bad: str = field(default="")
+
+
+def _rotate_into(xs, ys, src, dst):
+    """Points in the body frame at pose ``src`` re-expressed in the body frame at pose ``dst``
+    (both in one fixed frame): the ego motion since the scan."""
+    c0, s0 = math.cos(src[2]), math.sin(src[2])
+    wx, wy = src[0] + c0 * xs - s0 * ys, src[1] + s0 * xs + c0 * ys
+    dx, dy = wx - dst[0], wy - dst[1]
+    c1, s1 = math.cos(dst[2]), math.sin(dst[2])
+    return c1 * dx + s1 * dy, -s1 * dx + c1 * dy
+
+
+class SafetyLayer:
+    """Feed it scans (``on_scan``) and tracks (``on_tracks``); ask it for every command (``limit``)."""
+
+    def __init__(self, params: SafetyParams):
+        self.p = params
+        self.hl, self.hw = params.footprint_length_m / 2, params.footprint_width_m / 2
+        self.counters = SafetyCounters()
+        self._xs = np.zeros(0)
+        self._ys = np.zeros(0)
+        self._scan_stamp = -math.inf
+        self._scan_pose = None
+        self._tracks = np.zeros((0, 5))        # x, y, vx, vy, radius in the fixed frame
+        self._tracks_stamp = -math.inf
+        self.last: Decision | None = None
+
+    # ------------------------------------------------------------------ inputs
+
+    def on_scan(self, scan, pose=None) -> bool:
+        """Take a scan (robot frame, ``scan.stamp``) taken at ``pose`` (x, y, θ in the fixed
+        frame; None: where the robot is when asked). False, counted, when it is unusable."""
+        c = self.counters
+        if scan.stamp <= self._scan_stamp:
+            c.old_scans += 1
+            return False
+        r = np.asarray(scan.ranges, dtype=np.float64)
+        n = len(r)
+        coverage = n * abs(scan.angle_increment)
+        if n == 0 or not 0.9 * 2 * math.pi <= coverage <= 1.1 * 2 * math.pi:
+            c.bad_scans += 1
+            c.last_bad = f"{n} beams of {scan.angle_increment:.4g} rad do not make one revolution"
+            return False
+        valid = np.isfinite(r) & (r >= scan.range_min) & (r <= scan.range_max)
+        if valid.sum() < self.p.min_valid_fraction * n:
+            c.bad_scans += 1
+            c.last_bad = f"{int(valid.sum())} of {n} beams valid"
+            return False
+        angles = scan.angle_min + scan.angle_increment * np.flatnonzero(valid)
+        self._xs, self._ys = r[valid] * np.cos(angles), r[valid] * np.sin(angles)
+        self._scan_stamp = scan.stamp
+        self._scan_pose = None if pose is None else tuple(float(q) for q in pose)
+        c.scans += 1
+        return True
+
+    def on_tracks(self, tracks, stamp: float) -> None:
+        """People (``Track`` records in the fixed frame the poses are in)."""
+        tp = self.p.tracks
+        rows = []
+        for t in tracks:
+            if tp.confirmed_only and not t.confirmed:
+                continue
+            vx, vy = t.vx, t.vy
+            speed = math.hypot(vx, vy)
+            if speed > tp.max_speed_mps:
+                vx, vy = vx * tp.max_speed_mps / speed, vy * tp.max_speed_mps / speed
+            rows.append((t.x, t.y, vx, vy, t.radius + tp.padding_m))
+        self._tracks = np.array(rows, dtype=np.float64).reshape(-1, 5)
+        self._tracks_stamp = stamp
+
+    def points(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
+        """The latest scan's returns in the body frame at ``pose`` (robot frame at the scan
+        when either pose is unknown)."""
+        if pose is None or self._scan_pose is None:
+            return self._xs, self._ys
+        return _rotate_into(self._xs, self._ys, self._scan_pose, pose)
+
+    # ------------------------------------------------------------------ the check
+
+    @property
+    def latency_s(self) -> float:
+        return self.p.command_period_s + self.p.actuator_delay_s
+
+    def _beta(self, v: float, w: float) -> float:
+        """Braking in requested seconds per s² along the motion (v, ω): the tighter of the linear
+        and the yaw deceleration."""
+        b = math.inf
+        if abs(v) > 0.0:
+            b = self.p.brake_decel_mps2 / abs(v)
+        if abs(w) > 0.0:
+            b = min(b, self.p.brake_yaw_decel_rps2 / abs(w))
+        return b
+
+    def limit(self, v: float, w: float, now: float, pose=None, velocity=(0.0, 0.0)) -> Decision:
+        """The command to send for the request (v, ω) at time ``now`` (the scans' clock), the robot
+        at ``pose`` (fixed frame; None: where the latest scan was taken) moving at ``velocity``."""
+        d = self._limit(float(v), float(w), now, pose, velocity)
+        self.counters.checks += 1
+        setattr(self.counters, d.action, getattr(self.counters, d.action) + 1)
+        self.last = d
+        return d
+
+    def _limit(self, v, w, now, pose, velocity) -> Decision:
+        p = self.p
+        req = (v, w)
+        if not p.enabled:
+            return Decision(v, w, "off", requested=req)
+        age = now - self._scan_stamp
+        if age > p.scan_timeout_s:
+            why = "no scan yet" if self._scan_stamp == -math.inf else f"newest scan {age:.2f} s old"
+            if p.timeout_action == "creep" and abs(v) > p.creep_speed_mps:
+                k = p.creep_speed_mps / abs(v)
+                return Decision(v * k, w * k, "no_scan", why + ": creeping", requested=req)
+            if p.timeout_action == "creep":
+                return Decision(v, w, "no_scan", why + ": creeping", requested=req)
+            return Decision(0.0, 0.0, "no_scan", why, requested=req)
+        if abs(v) < fld.STILL and abs(w) < fld.STILL:
+            return Decision(0.0, 0.0, "clear", requested=req)
+        xs, ys = self.points(pose)
+        lat = self.latency_s
+        # the present motion first: a robot still fast towards a return must stop whatever it asks
+        mv, mw = float(velocity[0]), float(velocity[1])
+        if abs(mv) > p.moving_speed_mps or abs(mw) > 2 * p.moving_speed_mps:
+            t_now, i_now = fld.free_time(xs, ys, mv, mw, self.hl, self.hw, p.margin_m)
+            if fld.largest_scale(t_now, lat, self._beta(mv, mw)) < 1.0:
+                return Decision(0.0, 0.0, "stop", f"present motion ({mv:.2f} m/s, {mw:.2f} rad/s) "
+                                f"cannot stop before a return", requested=req, free_time_s=t_now,
+                                trigger=self._point(xs, ys, i_now))
+        t_free, i_free = fld.free_time(xs, ys, v, w, self.hl, self.hw, p.margin_m)
+        beta = self._beta(v, w)
+        s = fld.largest_scale(t_free, lat, beta)
+        action, reason, trigger = "clear", "", None
+        if s < 1.0:
+            action, trigger = "approach", self._point(xs, ys, i_free)
+            reason = f"return {self._dist(trigger):.2f} m away in the protective field"
+        s_people = self._people_scale(v, w, s, beta, pose, now)
+        if s_people < s:
+            s, action, reason, trigger = s_people, "approach", "a tracked person in the protective field", None
+        if p.warning.enabled and t_free < p.warning.time_s and s * abs(v) > p.warning.speed_mps:
+            s = p.warning.speed_mps / abs(v)
+            if action == "clear":
+                action, trigger = "slowdown", self._point(xs, ys, i_free)
+                reason = f"return {self._dist(trigger):.2f} m away in the warning field"
+        if s <= 1e-3 and action == "approach":
+            action, s = "stop", 0.0
+        return Decision(v * s, w * s, action, reason, requested=req, free_time_s=t_free, trigger=trigger)
+
+    def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
+        """The largest scale up to ``s_max`` at which braking meets no predicted person."""
+        tp = self.p.tracks
+        if not tp.enabled or not len(self._tracks) or s_max <= 0.0 or pose is None \
+                or now - self._tracks_stamp > tp.max_age_s:
+            return s_max
+        tr = self._tracks
+        dt = max(now - self._tracks_stamp, 0.0)
+        c, sn = math.cos(pose[2]), math.sin(pose[2])
+        wx, wy = tr[:, 0] + tr[:, 2] * dt - pose[0], tr[:, 1] + tr[:, 3] * dt - pose[1]
+        cx, cy = c * wx + sn * wy, -sn * wx + c * wy
+        cvx, cvy = c * tr[:, 2] + sn * tr[:, 3], -sn * tr[:, 2] + c * tr[:, 3]
+        near = np.hypot(cx, cy) < 10.0
+        if not near.any():
+            return s_max
+        args = (cx[near], cy[near], cvx[near], cvy[near], tr[near, 4] + self.p.margin_m)
+        lat, hl, hw, step = self.latency_s, self.hl, self.hw, 0.02
+
+        def meets(scale):
+            return fld.braking_meets_circles(*args, v, w, scale, lat, beta, hl, hw, step)
+
+        if not meets(s_max):
+            return s_max
+        lo, hi = 0.0, s_max
+        if meets(lo):
+            return 0.0
+        for _ in range(8):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if not meets(mid) else (lo, mid)
+        return lo
+
+    def field_outline(self, v: float, w: float, horizon_s: float | None = None) -> np.ndarray:
+        """The protective field of (v, ω) as a closed robot-frame polyline, for viewing: the
+        inflated footprint at the start, swept along the motion over the stopping progress."""
+        m = self.p.margin_m
+        hl, hw = self.hl + m, self.hw + m
+        beta = self._beta(v, w) if (v or w) else math.inf
+        t = horizon_s if horizon_s is not None else (
+            self.latency_s + (1.0 / (2 * beta) if math.isfinite(beta) else 0.0))
+        corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
+        poses = [fld._pose_at(v, w, t * k / 8) for k in range(9)]
+        pts = []
+        for x, y, th in poses:
+            c, s = math.cos(th), math.sin(th)
+            pts.append(corners @ np.array([[c, s], [-s, c]]) + (x, y))
+        return _hull(np.vstack(pts))
+
+    @staticmethod
+    def _point(xs, ys, i):
+        return None if i < 0 else np.array([xs[i], ys[i]])
+
+    @staticmethod
+    def _dist(pt) -> float:
+        return float(math.hypot(pt[0], pt[1])) if pt is not None else math.inf
+
+    def warm_up(self) -> None:
+        """Compile the kernels before the first command needs them."""
+        xs, ys = np.array([1.0, -1.0]), np.array([0.0, 0.5])
+        for v, w in ((0.5, 0.0), (0.5, 0.5), (0.0, -0.5)):
+            fld.free_time(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
+            fld.times_to_contact(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
+            fld.braking_meets_circles(xs, ys, xs, ys, np.ones(2), v, w, 1.0, 0.1, 3.0,
+                                      self.hl, self.hw, 0.02)
+        fld.largest_scale(1.0, 0.1, 3.0)
+
+
+
+def _hull(pts: np.ndarray) -> np.ndarray:
+    """The closed convex hull of the swept corners (an arc's swept field is close to convex)."""
+    from scipy.spatial import ConvexHull
+
+    ring = pts[ConvexHull(pts).vertices]
+    return np.vstack([ring, ring[:1]])

@@ -1,0 +1,245 @@
+"""The safety layer: its guarantee as a property, and each action on constructed scenes."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from dompi.msgs import Scan, Track
+from dompi.safety import SafetyLayer, SafetyParams
+from dompi.safety import field as fld
+
+N = 800
+INC = 2 * math.pi / N
+ANGLES = -math.pi + INC * np.arange(N)
+
+
+def scan_of_points(xs, ys, stamp=100.0, fill=np.inf) -> Scan:
+    """A scan (robot frame) whose beams hit the given points; every other beam is ``fill``."""
+    r = np.full(N, fill, dtype=np.float64)
+    for x, y in zip(xs, ys):
+        i = int(round((math.atan2(y, x) + math.pi) / INC)) % N
+        r[i] = min(r[i], math.hypot(x, y))
+    return Scan(stamp=stamp, ranges=r.astype(np.float32), angle_min=-math.pi, angle_increment=INC)
+
+
+def wall_scan(x_wall: float, stamp=100.0) -> Scan:
+    """A wall across the robot's way at x = x_wall, and a far room all round."""
+    c = np.cos(ANGLES)
+    r = np.full(N, 6.0)
+    ahead = c > 1e-3
+    r[ahead] = np.minimum(x_wall / c[ahead], 6.0)
+    return Scan(stamp=stamp, ranges=r.astype(np.float32), angle_min=-math.pi, angle_increment=INC)
+
+
+def layer(**changes) -> SafetyLayer:
+    tracks = changes.pop("tracks", None)
+    p = dataclasses.replace(SafetyParams(), **changes)
+    if tracks is not None:
+        p = dataclasses.replace(p, tracks=dataclasses.replace(p.tracks, **tracks))
+    return SafetyLayer(p)
+
+
+def brake_and_check(xs, ys, v, w, p: SafetyParams, dt=0.002):
+    """Run the returned command for the latency, then brake along its curvature at the
+    configured decelerations; the smallest distance from any point to the body, over the motion."""
+    lat = p.command_period_s + p.actuator_delay_s
+    if abs(v) < 1e-12 and abs(w) < 1e-12:
+        return math.inf
+    beta = math.inf
+    if v:
+        beta = p.brake_decel_mps2 / abs(v)
+    if w:
+        beta = min(beta, p.brake_yaw_decel_rps2 / abs(w))
+    t_stop = lat + 1.0 / beta
+    ts = np.arange(0.0, t_stop + dt, dt)
+    prog = np.where(ts <= lat, ts, lat + (ts - lat) - 0.5 * beta * (ts - lat) ** 2)
+    prog = np.minimum(prog, lat + 0.5 / beta)
+    hl, hw = p.footprint_length_m / 2, p.footprint_width_m / 2
+    worst = math.inf
+    for q in prog:
+        bx, by, th = fld._pose_at(v, w, q)
+        c, s = math.cos(th), math.sin(th)
+        dx, dy = xs - bx, ys - by
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        qx, qy = np.abs(lx) - hl, np.abs(ly) - hw
+        d = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0)) + np.minimum(np.maximum(qx, qy), 0)
+        worst = min(worst, float(d.min()))
+    return worst
+
+
+points = st.lists(st.tuples(st.floats(-4, 4), st.floats(-4, 4)), min_size=1, max_size=40)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pts=points, v=st.floats(-0.5, 1.0), w=st.floats(-1.5, 1.5),
+       straight=st.booleans(), spin=st.booleans())
+def test_braking_from_the_returned_command_never_reaches_a_return(pts, v, w, straight, spin):
+    """For random returns, speeds and curvatures (straight lines and turns in place included),
+    the robot that runs on for the latency and then brakes at the configured decelerations from
+    the returned command never comes within the margin of a return that was outside it."""
+    if straight:
+        w = 0.0
+    if spin:
+        v = 0.0
+    p = SafetyParams()
+    lay = SafetyLayer(p)
+    xs, ys = np.array([q[0] for q in pts]), np.array([q[1] for q in pts])
+    hl, hw, m = p.footprint_length_m / 2, p.footprint_width_m / 2, p.margin_m
+    # the field is only promised for returns outside the margin, and beyond the lidar's minimum range
+    keep = ~((np.abs(xs) <= hl + m + 1e-3) & (np.abs(ys) <= hw + m + 1e-3)) & (np.hypot(xs, ys) > 0.16)
+    if not keep.any():
+        return
+    scan = scan_of_points(xs[keep], ys[keep], fill=11.5)   # a far room all round
+    assert lay.on_scan(scan, (0.0, 0.0, 0.0))
+    sx, sy = lay.points((0.0, 0.0, 0.0))
+    d = lay.limit(v, w, now=100.05, pose=(0.0, 0.0, 0.0))
+    assert abs(d.v) <= abs(v) + 1e-12 and abs(d.w) <= abs(w) + 1e-12
+    if abs(v) > 1e-9 and abs(d.v) > 1e-9:   # the curvature is kept
+        assert d.w / d.v == pytest.approx(w / v, rel=1e-9, abs=1e-9)
+    assert brake_and_check(sx, sy, d.v, d.w, p) >= m - 1e-6
+
+
+def test_straight_at_a_wall_the_speed_is_the_largest_that_stops_with_the_margin():
+    p = SafetyParams()
+    lay = SafetyLayer(p)
+    p = dataclasses.replace(p, warning=dataclasses.replace(p.warning, enabled=False))
+    lay = SafetyLayer(p)
+    lay.on_scan(wall_scan(0.6), (0, 0, 0))
+    d = lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0))
+    free = 0.6 - p.footprint_length_m / 2 - p.margin_m
+    lat, a = p.command_period_s + p.actuator_delay_s, p.brake_decel_mps2
+    expected = a * (-lat + math.sqrt(lat * lat + 2 * free / a))
+    assert d.action == "approach" and d.quick_stop
+    assert d.v == pytest.approx(expected, rel=0.02)
+    assert d.v * lat + d.v ** 2 / (2 * a) == pytest.approx(free, rel=0.04)
+    # farther away the wall is only in the warning field: a speed cap, no quick stop
+    lay = SafetyLayer(SafetyParams())
+    lay.on_scan(wall_scan(1.2, stamp=100.1), (0, 0, 0))
+    d = lay.limit(1.0, 0.0, now=100.15, pose=(0, 0, 0))
+    assert d.action == "slowdown" and d.v == pytest.approx(p.warning.speed_mps) and not d.quick_stop
+    lay.on_scan(wall_scan(5.0, stamp=100.2), (0, 0, 0))
+    assert lay.limit(1.0, 0.0, now=100.25, pose=(0, 0, 0)).action == "clear"
+
+
+def test_pure_rotation_stays_allowed_when_it_sweeps_nothing():
+    lay = layer()
+    lay.on_scan(wall_scan(0.6), (0, 0, 0))   # 0.3 m in front of the bumper
+    assert lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0)).action == "approach"
+    # the corners, with the margin, sweep a circle of radius 0.53 m; the wall is farther than that
+    d = lay.limit(0.0, 1.0, now=100.05, pose=(0, 0, 0))
+    assert (d.action, d.w) == ("clear", 1.0)
+    # a post 5 cm off the bumper, right of centre: turning left swings the front-right corner
+    # into it within 0.2 rad (limited, not refused); turning right it is 1 rad away (clear)
+    post = layer()
+    post.on_scan(scan_of_points([0.45], [-0.2], fill=6.0), (0, 0, 0))
+    d = post.limit(0.0, 1.5, now=100.05, pose=(0, 0, 0))
+    assert d.action == "approach" and 0.0 < d.w < 1.5
+    assert post.limit(0.0, -1.5, now=100.05, pose=(0, 0, 0)).action == "clear"
+
+
+def test_a_return_inside_the_margin_blocks_going_at_it_not_going_away():
+    lay = layer()
+    lay.on_scan(wall_scan(0.35), (0, 0, 0))   # 5 cm off the front bumper
+    assert lay.limit(0.5, 0.0, now=100.05, pose=(0, 0, 0)).action == "stop"
+    d = lay.limit(-0.3, 0.0, now=100.05, pose=(0, 0, 0))
+    assert d.v == pytest.approx(-0.3) and d.action == "clear"
+
+
+def test_the_present_motion_counts_when_the_request_is_slower_than_the_robot():
+    """At 1 m/s, 0.3 m before a wall, a request for 0.1 m/s is still a stop: the robot is not
+    at 0.1 m/s yet."""
+    lay = layer()
+    lay.on_scan(wall_scan(0.6), (0, 0, 0))
+    d = lay.limit(0.1, 0.0, now=100.05, pose=(0, 0, 0), velocity=(1.0, 0.0))
+    assert d.action == "stop" and d.v == 0.0 and d.quick_stop
+    assert lay.limit(0.1, 0.0, now=100.05, pose=(0, 0, 0), velocity=(0.1, 0.0)).v > 0.0
+
+
+def test_ego_motion_since_the_scan_is_taken_out():
+    """The scan was taken 0.8 m further back than the robot is now: the wall is closer."""
+    lay = layer()
+    lay.on_scan(wall_scan(2.0), (-0.8, 0.0, 0.0))
+    at_scan = layer()
+    at_scan.on_scan(wall_scan(1.2), (0.0, 0.0, 0.0))
+    d = lay.limit(1.0, 0.0, now=100.05, pose=(0.0, 0.0, 0.0))
+    e = at_scan.limit(1.0, 0.0, now=100.05, pose=(0.0, 0.0, 0.0))
+    assert d.free_time_s == pytest.approx(e.free_time_s, abs=0.02)
+    assert d.free_time_s < 1.0
+
+
+def test_no_scan_within_the_timeout_stops_or_creeps():
+    lay = layer()
+    d = lay.limit(0.5, 0.2, now=100.0)
+    assert (d.action, d.v, d.w) == ("no_scan", 0.0, 0.0) and d.quick_stop
+    lay.on_scan(wall_scan(5.0), (0, 0, 0))
+    assert lay.limit(0.5, 0.0, now=100.29).action == "clear"
+    assert lay.limit(0.5, 0.0, now=100.31).action == "no_scan"
+    creep = layer(timeout_action="creep", creep_speed_mps=0.1)
+    d = creep.limit(0.5, 0.2, now=100.0)
+    assert d.action == "no_scan" and d.v == pytest.approx(0.1) and d.w == pytest.approx(0.04)
+
+
+@pytest.mark.parametrize("ranges,why", [
+    (np.zeros(N), "valid"),                 # all below the minimum range
+    (np.full(N, np.inf), "valid"),          # nothing returned: a blinded lidar, not an empty room
+    (np.full(17, 2.0), "revolution"),       # the wrong beam count for its increment
+])
+def test_absurd_scans_are_counted_and_never_clear_the_field(ranges, why):
+    lay = layer()
+    scan = Scan(stamp=100.0, ranges=ranges.astype(np.float32), angle_min=-math.pi, angle_increment=INC)
+    assert not lay.on_scan(scan, (0, 0, 0))
+    assert lay.counters.bad_scans == 1 and why in lay.counters.last_bad
+    assert lay.limit(0.5, 0.0, now=100.05).action == "no_scan"
+
+
+def test_out_of_order_and_duplicate_scans_are_dropped_and_counted():
+    lay = layer()
+    assert lay.on_scan(wall_scan(0.9, stamp=101.0), (0, 0, 0))
+    assert not lay.on_scan(wall_scan(5.0, stamp=100.9), (0, 0, 0))
+    assert not lay.on_scan(wall_scan(5.0, stamp=101.0), (0, 0, 0))
+    assert lay.counters.old_scans == 2
+    assert lay.limit(1.0, 0.0, now=101.05, pose=(0, 0, 0)).action == "slowdown"
+
+
+def person(x, y, vx, vy, confirmed=True):
+    return Track(id=1, x=x, y=y, vx=vx, vy=vy, radius=0.25, covariance=np.zeros((4, 4)),
+                 hits=5, confirmed=confirmed)
+
+
+def test_a_tracked_person_walking_into_the_path_limits_before_the_scan_does():
+    """A person 1.2 m ahead walking towards the robot at 1.4 m/s: the raw scan alone (static
+    returns) would let the robot go on; their predicted course does not."""
+    room = wall_scan(6.0)
+    lay = layer()
+    lay.on_scan(room, (0, 0, 0))
+    lay.on_tracks([person(1.2, 0.0, -1.4, 0.0)], stamp=100.0)
+    d = lay.limit(0.8, 0.0, now=100.05, pose=(0, 0, 0))
+    assert d.action in ("approach", "stop") and d.v < 0.8 and "person" in d.reason
+    # walking away, or a tentative track (ignored by default), or tracks switched off: no limit
+    for tracks, params in (([person(1.2, 0.0, 1.4, 0.0)], {}),
+                           ([person(1.2, 0.0, -1.4, 0.0, confirmed=False)], {}),
+                           ([person(1.2, 0.0, -1.4, 0.0)], {"enabled": False})):
+        other = layer(tracks=params)
+        other.on_scan(room, (0, 0, 0))
+        other.on_tracks(tracks, stamp=100.0)
+        assert other.limit(0.8, 0.0, now=100.05, pose=(0, 0, 0)).action == "clear"
+
+
+def test_switched_off_it_passes_everything():
+    lay = layer(enabled=False)
+    d = lay.limit(1.0, 0.5, now=0.0)
+    assert (d.v, d.w, d.action, d.quick_stop) == (1.0, 0.5, "off", False)
+
+
+def test_the_field_outline_grows_with_speed_and_bends_with_the_turn():
+    lay = layer()
+    slow, fast = lay.field_outline(0.2, 0.0), lay.field_outline(1.0, 0.0)
+    assert fast[:, 0].max() > slow[:, 0].max() > 0.4
+    left = lay.field_outline(0.8, 0.8)
+    assert left[:, 1].max() > fast[:, 1].max()
