@@ -24,6 +24,7 @@ bench: $(STAMP)
 	$(VENV)/bin/dompi bench bus --json results/bench_bus.json
 	$(VENV)/bin/dompi bench lidar --json results/bench_lidar.json
 	$(VENV)/bin/dompi bench pipeline --json results/bench_pipeline.json
+	$(VENV)/bin/dompi bench safety --json results/bench_safety.json
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis demo.rrd

@@ -29,7 +29,9 @@ class ChassisBody(DiffDriveRobot):
         super().__init__(params, x, y, theta)
         self.chassis = chassis
 
-    def step(self, v_cmd: float, w_cmd: float, dt: float) -> None:
+    def step(self, v_cmd: float, w_cmd: float, dt: float, quick_stop: bool = False) -> None:
+        """The wheels' motion, whatever the arguments: the chassis' firmware got the commands
+        (and their quick-stop bit) over CAN."""
         v, w = self.chassis.body_velocity()
         heading = self.theta + 0.5 * w * dt
         self.x += v * math.cos(heading) * dt

@@ -103,6 +103,7 @@ class World:
         self.t = 0.0
         self.collided = False
         self.collided_with = ""
+        self.contact_speed = None   # m/s the robot's body moved towards the person at contact
         self.ped_gaps = self.pedestrian_gaps()
         self.static_clearance = self.static.clearance(*robot.pose, footprint)
 
@@ -114,15 +115,34 @@ class World:
         return rect_circle_distance(r.x, r.y, r.theta, fp.half_length, fp.half_width,
                                     self.crowd.pos[:, 0], self.crowd.pos[:, 1], self.crowd.radius)
 
-    def step(self, v_cmd: float, w_cmd: float, dt: float, ped_rng: np.random.Generator) -> None:
-        self.robot.step(v_cmd, w_cmd, dt)
+    def closing_speed(self, i: int) -> float:
+        """How fast the robot's body moves towards pedestrian ``i`` at its nearest point: the
+        velocity of the footprint point closest to them (translation and turn) along the
+        direction to their centre. > 0: the robot drives at them; <= 0: it stands or backs away."""
+        r, fp = self.robot, self.footprint
+        c, s = np.cos(r.theta), np.sin(r.theta)
+        dx, dy = self.crowd.pos[i, 0] - r.x, self.crowd.pos[i, 1] - r.y
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        qx = min(max(lx, -fp.half_length), fp.half_length)
+        qy = min(max(ly, -fp.half_width), fp.half_width)
+        nx, ny = lx - qx, ly - qy
+        norm = np.hypot(nx, ny)
+        if norm < 1e-9:                    # the centre is inside the body: towards it from the middle
+            nx, ny, norm = lx, ly, max(np.hypot(lx, ly), 1e-9)
+        vx, vy = r.v - r.w * qy, r.w * qx  # body-frame velocity of the point (qx, qy)
+        return float((vx * nx + vy * ny) / norm)
+
+    def step(self, v_cmd: float, w_cmd: float, dt: float, ped_rng: np.random.Generator,
+             quick_stop: bool = False) -> None:
+        self.robot.step(v_cmd, w_cmd, dt, quick_stop)
         self.crowd.step(self.t, dt, ped_rng)
         self.t += dt
         self.ped_gaps = self.pedestrian_gaps()
         self.static_clearance = self.static.clearance(*self.robot.pose, self.footprint)
         if not self.collided:
             if self.ped_gaps.size and self.ped_gaps.min() < 0:
-                pid = int(self.crowd.ids[self.ped_gaps.argmin()])
-                self.collided, self.collided_with = True, f"pedestrian {pid}"
+                i = int(self.ped_gaps.argmin())
+                self.collided, self.collided_with = True, f"pedestrian {int(self.crowd.ids[i])}"
+                self.contact_speed = self.closing_speed(i)
             elif self.static_clearance <= 0.0:
                 self.collided, self.collided_with = True, "static obstacle"

@@ -184,6 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tracks", default="truth", choices=["truth", "tracker", "none"],
                    help="what the planners get as tracks: ground truth of the pedestrians the "
                         "scan sees, the tracker's output on the simulated scan, or nothing")
+    p.add_argument("--safety", default="on", choices=["on", "off"],
+                   help="the safety layer (config safety) between each planner and the robot, as "
+                        "the base bridge runs it (default on; off for the paper's setting)")
     p.add_argument("--json", metavar="FILE", help="write the aggregate and every episode here")
     p.add_argument("--plot", metavar="FILE.png",
                    help="write the Fig. 3-style figure here, and FILE_trajectories.png")
@@ -201,6 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=0)
     p.add_argument("--tracks", default="truth", choices=["truth", "tracker", "none"])
+    p.add_argument("--safety", default="off", choices=["on", "off"],
+                   help="the safety layer between planner and robot (default off: the paper's setting)")
     p.add_argument("--out", default="results/table", help="output path without extension")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_call("sim.bench.table", absolute=True))
@@ -236,6 +241,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=30.0, help="seconds of driving at most")
     p.add_argument("--json", metavar="FILE", default="results/bench_pipeline.json")
     p.set_defaults(func=_call("..bench.pipeline"))
+
+    p = bsub.add_parser("safety", help="the safety layer's check per command on 800-beam scans",
+                        description="Time SafetyLayer.limit (what the base bridge runs on every "
+                                    "command) on random rooms, posts, people and requests; and "
+                                    "taking a scan in, and building the safety topic's field.")
+    p.add_argument("--scenes", type=int, default=300, help="random scans")
+    p.add_argument("--commands", type=int, default=20, help="requests checked per scan")
+    p.add_argument("--beams", type=int, default=800)
+    p.add_argument("--people", type=int, default=4, help="tracked people per scene, at most")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", metavar="FILE", default="results/bench_safety.json")
+    p.set_defaults(func=_call("..bench.safety"))
 
     p = bsub.add_parser("lidar", help="RPLIDAR revolution decoding and scan building, per revolution")
     p.add_argument("--json", metavar="FILE", default="results/bench_lidar.json")

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import rect_circle_distance
-from ..msgs import BaseState, CmdVel, Goal, LocalPlan, Odometry, SimTruth
+from ..msgs import BaseState, CmdVel, Goal, LocalPlan, Odometry, Safety, SimTruth
 from ..node import Node
 
 
@@ -25,6 +25,9 @@ class Seen:
     status: str = ""
     status_at: float = 0.0
     base: BaseState | None = None
+    safety: Safety | None = None
+    safety_at: float = 0.0
+    safety_limits: int = 0      # times the layer went from passing to limiting
     collided: bool = False
     min_gap_m: float = math.inf
     nearest_m: float = math.inf
@@ -43,6 +46,7 @@ class Monitor:
         node.subscribe("cmd_vel", CmdVel, self.on_cmd, depth=4)
         node.subscribe("local_plan", LocalPlan, self.on_plan, depth=4)
         node.subscribe("base/state", BaseState, self.on_base, depth=4)
+        node.subscribe("safety", Safety, self.on_safety, depth=8)
 
     def on_odom(self, m: Odometry) -> None:
         self.seen.odom, self.seen.odom_at = m, time.monotonic()
@@ -65,6 +69,13 @@ class Monitor:
 
     def on_base(self, m: BaseState) -> None:
         self.seen.base = m
+
+    def on_safety(self, m: Safety) -> None:
+        s = self.seen
+        limiting = m.action in ("approach", "stop", "no_scan")
+        if limiting and (s.safety is None or s.safety.action not in ("approach", "stop", "no_scan")):
+            s.safety_limits += 1
+        s.safety, s.safety_at = m, time.monotonic()
 
     def ready_for_goal(self) -> bool:
         """Tracker, planner and bridge alive, odometry flowing, the planner idle for want of a goal
@@ -98,6 +109,10 @@ class Monitor:
         parts.append(f"cmd age {1e3 * (now - s.cmd_at):.0f} ms" if s.cmd else "no cmd yet")
         if s.base is not None:
             parts.append(f"link {s.base.can_link}")
+        if s.safety is not None and now - s.safety_at < 1.0:
+            m = s.safety
+            parts.append("safety clear" if m.action == "clear" else
+                         f"safety {m.action} {abs(m.v):.2f}/{abs(m.v_requested):.2f} m/s")
         down = [k for k, v in s.alive.items() if not v]
         parts.append("all up" if not down else "down: " + ",".join(down))
         if s.status:

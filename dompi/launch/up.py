@@ -238,6 +238,7 @@ def run(args) -> int:
         "collided": s.collided,
         "min_distance_m": s.min_gap_m if math.isfinite(s.min_gap_m) else None,
         "restarts": {n: c.restarts for n, c in stack.children.items() if c.restarts},
+        "safety_limits": s.safety_limits,        # times the safety layer began to limit
     }
     outcome["success"] = bool(reached and not s.collided) if stack.goal else not s.collided
     (stack.run_dir / "outcome.json").write_text(json.dumps(outcome, indent=2))
@@ -248,5 +249,6 @@ def run(args) -> int:
         + (f" in {outcome['time_s']:.1f} s" if reached else f" ({reason})")
         + f" | collisions {int(s.collided)}"
         + (f" | min distance to a person {md:.2f} m" if md is not None else "")
+        + (f" | safety layer limited {s.safety_limits}×" if s.safety_limits else "")
         + (f" | restarts {outcome['restarts']}" if outcome["restarts"] else ""))
     return 0 if outcome["success"] else 1

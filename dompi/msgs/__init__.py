@@ -11,6 +11,8 @@ from .messages import (
     LocalPlan,
     Odometry,
     Path,
+    SAFETY_ACTIONS,
+    Safety,
     Scan,
     SimTruth,
     Track,
@@ -20,5 +22,5 @@ from .messages import (
 __all__ = [
     "SCHEMA_VERSION", "DecodeError", "EncodeError", "Message", "Record", "decode_any",
     "ALL_MESSAGES", "CAN_LINK_STATES", "CONTROL_MODES", "BaseState", "CmdVel", "Goal",
-    "LocalPlan", "Odometry", "Path", "Scan", "SimTruth", "Track", "Tracks",
+    "LocalPlan", "Odometry", "Path", "SAFETY_ACTIONS", "Safety", "Scan", "SimTruth", "Track", "Tracks",
 ]

@@ -222,4 +222,30 @@ class SimTruth(Message):
         return None
 
 
-ALL_MESSAGES = (Scan, Tracks, Odometry, BaseState, Goal, Path, LocalPlan, CmdVel, SimTruth)
+SAFETY_ACTIONS = ("clear", "slowdown", "approach", "stop", "no_scan", "off")
+
+
+@message
+class Safety(Message):
+    """What the safety layer in the base bridge did to the latest command, and why.
+
+    ``action`` is one of SAFETY_ACTIONS (dompi/safety/layer.py says what each means); the
+    requested and the sent (v, ω); ``field`` the protective field of the request as a closed
+    polyline and ``triggers`` the returns inside it (both robot frame, M×2); ``scan_age`` the age of
+    the scan the check used (-1: none)."""
+
+    TOPIC = "safety"
+    stamp: float = f64(**_STAMP)
+    seq: int = i64(**_SEQ)
+    action: str = text("clear", choices=SAFETY_ACTIONS)
+    reason: str = text("")
+    v_requested: float = f64(0.0, **_SPEED)
+    w_requested: float = f64(0.0, **_SPEED)
+    v: float = f64(0.0, **_SPEED)
+    w: float = f64(0.0, **_SPEED)
+    scan_age: float = f64(-1.0, -1.0, 1e9)
+    field: np.ndarray = array("<f4", (None, 2), lo=-1e3, hi=1e3)
+    triggers: np.ndarray = array("<f4", (None, 2), lo=-1e3, hi=1e3)
+
+
+ALL_MESSAGES = (Scan, Tracks, Odometry, BaseState, Goal, Path, LocalPlan, CmdVel, SimTruth, Safety)

@@ -40,6 +40,7 @@ class Decision:
     requested: tuple = (0.0, 0.0)
     free_time_s: float = math.inf          # requested seconds to the first contact
     trigger: np.ndarray | None = None      # robot-frame point (x, y) that limited, if any
+    velocity: tuple = (0.0, 0.0)           # the robot's measured (v, ω) when it was decided
 
     @property
     def limited(self) -> bool:
@@ -47,8 +48,13 @@ class Decision:
 
     @property
     def quick_stop(self) -> bool:
-        return self.limited and (abs(self.v) < abs(self.requested[0]) - 1e-9
-                                 or abs(self.w) < abs(self.requested[1]) - 1e-9)
+        """Ask the chassis for its quick-stop ramp: the layer limits and the robot must slow
+        down to obey (the ramp works both ways, so not when it is slower than the limit)."""
+        if not self.limited:
+            return False
+        if self.action in ("stop", "no_scan"):
+            return True
+        return abs(self.v) < abs(self.velocity[0]) - 0.01 or abs(self.w) < abs(self.velocity[1]) - 0.02
 
 
 @dataclass
@@ -161,6 +167,7 @@ class SafetyLayer:
         """The command to send for the request (v, ω) at time ``now`` (the scans' clock), the robot
         at ``pose`` (fixed frame; None: where the latest scan was taken) moving at ``velocity``."""
         d = self._limit(float(v), float(w), now, pose, velocity)
+        d.velocity = (float(velocity[0]), float(velocity[1]))
         self.counters.checks += 1
         setattr(self.counters, d.action, getattr(self.counters, d.action) + 1)
         self.last = d
@@ -241,6 +248,22 @@ class SafetyLayer:
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if not meets(mid) else (lo, mid)
         return lo
+
+    @property
+    def scan_stamp(self) -> float:
+        return self._scan_stamp
+
+    def triggers(self, v: float, w: float, pose=None) -> np.ndarray:
+        """The returns (robot frame, K×2) inside the protective or warning field of (v, ω)."""
+        xs, ys = self.points(pose)
+        if not len(xs) or (v == 0.0 and w == 0.0):
+            return np.zeros((0, 2))
+        t = fld.times_to_contact(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
+        horizon = self.latency_s + 1.0 / (2 * self._beta(v, w))
+        if self.p.warning.enabled:
+            horizon = max(horizon, self.p.warning.time_s)
+        inside = t < horizon
+        return np.column_stack([xs[inside], ys[inside]])
 
     def field_outline(self, v: float, w: float, horizon_s: float | None = None) -> np.ndarray:
         """The protective field of (v, ω) as a closed robot-frame polyline, for viewing: the

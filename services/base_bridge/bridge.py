@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import can
 
 from dompi.msgs import BaseState, Odometry
+from dompi.pose_history import PoseHistory
 
 from .odometry import WheelOdometry
 from .params import BaseBridgeParams
@@ -41,8 +42,16 @@ class BridgeCounters:
 
 
 class BaseBridge:
-    def __init__(self, params: BaseBridgeParams, protocol: ChassisProtocol | None = None):
+    """``safety`` (a ``dompi.safety.SafetyLayer``, or None) limits every command before it is
+    packed: the last hop before CAN."""
+
+    def __init__(self, params: BaseBridgeParams, protocol: ChassisProtocol | None = None,
+                 safety=None):
         self.p = params
+        self.safety = safety
+        self.decision = None               # the safety layer's verdict on the latest command
+        self.last_sent: tuple | None = None
+        self.poses = PoseHistory(2.0)      # odometry by stamp: where the robot was at each scan
         self.protocol = protocol or ChassisProtocol(params.can.dbc)
         self.counters = BridgeCounters()
         self.odometry = WheelOdometry(params.track_width_m, params.max_odom_step_m, params.imu_timeout_s)
@@ -71,19 +80,48 @@ class BaseBridge:
         lim = self.p.limits
         return min(max(v, lim.v_min_mps), lim.v_max_mps), min(max(w, -lim.w_max_rps), lim.w_max_rps)
 
-    def command_frame(self, now: float) -> can.Message:
-        """The motion command for this period: the latest cmd_vel if fresh, else zero."""
+    def _command(self, now: float, wall: float | None) -> tuple[float, float, bool, bool]:
+        """(v, ω, quick_stop, stale) for now: the latest cmd_vel if fresh, clamped, then limited
+        by the safety layer (``wall``: now on the scans' clock, time.time())."""
         stale = now - self._cmd_time > self.p.cmd_timeout_s
-        if stale:
-            v, w = 0.0, 0.0
-            if self._cmd_time > -math.inf:
-                self.counters.stale_commands += 1
-        else:
-            v, w = self.clamped(*self._cmd)
         # no fresh command (timed out, or its source died): stop at the quick-stop rate
-        frame = self.protocol.motion_command(v, w, self._counter, quick_stop=stale)
+        v, w = (0.0, 0.0) if stale else self.clamped(*self._cmd)
+        if self.safety is None:
+            return v, w, stale, stale
+        o = self.odometry
+        pose = (o.x, o.y, o.theta) if len(self.poses.stamps) else None
+        d = self.decision = self.safety.limit(v, w, time.time() if wall is None else wall,
+                                              pose=pose, velocity=(o.v, o.w))
+        return d.v, d.w, d.quick_stop or stale, stale
+
+    def _pack(self, v: float, w: float, quick_stop: bool) -> can.Message:
+        frame = self.protocol.motion_command(v, w, self._counter, quick_stop=quick_stop)
         self._counter = (self._counter + 1) & 0xFF
+        self.last_sent = (v, w, quick_stop)
         return frame
+
+    def command_frame(self, now: float, wall: float | None = None) -> can.Message:
+        """The motion command for this period."""
+        v, w, quick_stop, stale = self._command(now, wall)
+        if stale and self._cmd_time > -math.inf:
+            self.counters.stale_commands += 1
+        return self._pack(v, w, quick_stop)
+
+    def on_scan(self, scan, now: float, wall: float | None = None) -> can.Message | None:
+        """A new scan into the safety layer; the command frame to send at once when the scan
+        changes what may be sent (no waiting for the next period), else None."""
+        if self.safety is None:
+            return None
+        self.safety.on_scan(scan, self.poses.at(scan.stamp))
+        v, w, quick_stop, _ = self._command(now, wall)
+        if self.last_sent is not None and abs(v - self.last_sent[0]) < 1e-3 \
+                and abs(w - self.last_sent[1]) < 1e-3 and quick_stop == self.last_sent[2]:
+            return None
+        return self._pack(v, w, quick_stop)
+
+    def on_tracks(self, tracks, stamp: float) -> None:
+        if self.safety is not None:
+            self.safety.on_tracks(tracks, stamp)
 
     def startup_frames(self, now: float) -> list[can.Message]:
         """Take control: CAN mode, then clear latched faults (never the e-stop)."""
@@ -130,7 +168,9 @@ class BaseBridge:
             self.counters.odom_resets += self.odometry.resets - resets
             if moved:
                 o = self.odometry
-                return Odometry(stamp=msg.timestamp or time.time(), x=o.x, y=o.y, theta=o.theta, v=o.v, w=o.w)
+                stamp = msg.timestamp or time.time()
+                self.poses.add(stamp, (o.x, o.y, o.theta))
+                return Odometry(stamp=stamp, x=o.x, y=o.y, theta=o.theta, v=o.v, w=o.w)
         return None
 
     def _on_error_frame(self, msg: can.Message, now: float) -> None:

@@ -6,11 +6,15 @@ from __future__ import annotations
 import queue
 import sys
 import time
+from collections import deque
 from dataclasses import asdict
 from pathlib import Path
 
-from dompi.msgs import CmdVel
+import numpy as np
+
+from dompi.msgs import CmdVel, Safety, Scan, Tracks
 from dompi.node import Node, run_service
+from dompi.safety import SafetyLayer, SafetyParams
 
 from . import checkpoint
 from .bridge import BaseBridge
@@ -23,7 +27,11 @@ class BaseBridgeService:
     def __init__(self, node: Node, params: BaseBridgeParams):
         self.node = node
         self.p = params
-        self.bridge = BaseBridge(params)
+        self.safety = self._safety_layer(node)
+        self.bridge = BaseBridge(params, safety=self.safety)
+        self._last_action = None
+        self._next_safety = 0.0
+        self._scan_latency: deque[float] = deque(maxlen=4096)   # scan arrival -> checked (and sent)
         self._opened = queue.SimpleQueue()
         self.link = BusLink(params.can, node.log, on_open=lambda: self._opened.put(True),
                             throttle_s=node.config.node.log_throttle_s,
@@ -34,12 +42,72 @@ class BaseBridgeService:
         self._resuming = False
         self._load_checkpoint()
         node.subscribe("cmd_vel", CmdVel, self.on_cmd_vel, depth=4)
+        if self.safety is not None:
+            node.subscribe("scan", Scan, self.on_scan, depth=2)
+            if self.safety.p.tracks.enabled:
+                node.subscribe("tracks", Tracks, self.on_tracks, depth=2)
+            node.add_counters("safety", self.safety_counters)
         if params.cmd_source:
             node.watch_liveliness(params.cmd_source, self.on_source)
         node.timer(1.0 / params.command_rate_hz, self.on_period)
         node.add_counters("can", self.can_counters)
         node.on_close(self.close)
         self.link.start()
+
+    @staticmethod
+    def _safety_layer(node: Node) -> SafetyLayer | None:
+        p = node.config.section("safety", SafetyParams)
+        if not p.enabled:
+            node.log.warning("safety layer OFF (safety.enabled is false): commands go to the "
+                             "chassis as the planner sends them")
+            return None
+        layer = SafetyLayer(p)
+        layer.warm_up()
+        node.log.info("safety layer on: braking %.1f m/s², latency %.2f s, margin %.2f m, scan "
+                      "timeout %.2f s (%s)", p.brake_decel_mps2, layer.latency_s, p.margin_m,
+                      p.scan_timeout_s, p.timeout_action)
+        return layer
+
+    def on_scan(self, msg: Scan) -> None:
+        bad = self.safety.counters.bad_scans
+        frame = self.bridge.on_scan(msg, time.monotonic())
+        if self.safety.counters.bad_scans > bad:
+            self.node.warn_throttled("bad scan", f"bad scan dropped: {self.safety.counters.last_bad}")
+        if frame is not None and self.link.is_open:
+            self._send(frame)
+        self._scan_latency.append(time.time() - self.node.arrival_time)
+        if frame is not None:
+            self._report_safety(time.monotonic())
+
+    def safety_counters(self) -> dict:
+        c = asdict(self.safety.counters)
+        lat = np.asarray(self._scan_latency) * 1e3
+        if lat.size:
+            c["scan_to_can_ms"] = {"n": int(lat.size), "p50": float(np.percentile(lat, 50)),
+                                   "p99": float(np.percentile(lat, 99)), "max": float(lat.max())}
+        return c
+
+    def on_tracks(self, msg: Tracks) -> None:
+        self.bridge.on_tracks(msg.tracks, msg.stamp)
+
+    def _report_safety(self, now: float) -> None:
+        """The layer's verdict on ``safety``: at once when it changes, else at the state rate."""
+        d = self.bridge.decision
+        if d is None or (d.action == self._last_action and now < self._next_safety):
+            return
+        if d.action != self._last_action:
+            if d.action in ("stop", "no_scan", "approach") or self._last_action in ("stop", "no_scan"):
+                self.node.log.info("safety: %s%s", d.action, f" ({d.reason})" if d.reason else "")
+            self._last_action = d.action
+        self._next_safety = now + 1.0 / self.p.state_rate_hz
+        v, w = d.requested
+        triggers = self.safety.triggers(v, w) if d.action != "clear" else np.zeros((0, 2))
+        age = time.time() - self.safety.scan_stamp
+        self.node.publish("safety", Safety(
+            action=d.action, reason=d.reason[:250], v_requested=v, w_requested=w, v=d.v, w=d.w,
+            scan_age=min(age, 1e9) if np.isfinite(age) else -1.0,
+            field=self.safety.field_outline(v, w).astype(np.float32),
+            triggers=triggers[:64].astype(np.float32)))
 
     def _load_checkpoint(self) -> None:
         if not self.p.state_file:
@@ -116,6 +184,8 @@ class BaseBridgeService:
             for frame in self.bridge.maintenance_frames(now):
                 self._send(frame)
             self._send(self.bridge.command_frame(now))
+            if self.safety is not None:
+                self._report_safety(now)
         self._report(now)
 
     def _report(self, now: float) -> None:

@@ -3,7 +3,9 @@
 Entities: ``world/robot`` footprint, ``world/scan`` points, ``world/tracks`` (ids, radii) with
 ``world/tracks/velocity`` arrows, ``world/plan/predictions`` (obstacle centres over the horizon),
 ``world/plan/samples`` (coloured by cost: green cheap, red dear), ``world/plan/chosen``,
-``world/plan/reference``, ``world/goal``, ``world/people`` (sim truth); scalars under ``plots/``."""
+``world/plan/reference``, ``world/goal``, ``world/people`` (sim truth), ``world/safety/field`` (the
+protective field of the request, coloured by the layer's action) with ``world/safety/triggers``
+(the returns inside it); scalars under ``plots/`` (``plots/cmd_vel/v_sent``: after the layer)."""
 
 from __future__ import annotations
 
@@ -75,6 +77,26 @@ def goal(msg) -> None:
 def cmd_vel(msg) -> None:
     rr.log("plots/cmd_vel/v", rr.Scalars(msg.v))
     rr.log("plots/cmd_vel/w", rr.Scalars(msg.w))
+
+
+SAFETY_COLORS = {"clear": [0, 160, 255], "slowdown": [255, 190, 0], "approach": [255, 110, 0],
+                 "stop": [230, 0, 0], "no_scan": [160, 0, 160], "off": [128, 128, 128]}
+
+
+def _to_odom(points: np.ndarray, pose) -> np.ndarray:
+    x, y, th = pose
+    c, s = np.cos(th), np.sin(th)
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    return np.column_stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1]])
+
+
+def safety(msg, pose) -> None:
+    color = SAFETY_COLORS.get(msg.action, [128, 128, 128])
+    if len(msg.field):
+        rr.log("world/safety/field", rr.LineStrips2D([_to_odom(msg.field, pose)], colors=[color],
+                                                     radii=0.01, labels=[msg.action]))
+    rr.log("world/safety/triggers", rr.Points2D(_to_odom(msg.triggers, pose), radii=0.04, colors=[color]))
+    rr.log("plots/cmd_vel/v_sent", rr.Scalars(msg.v))
 
 
 def truth(msg, nearest_m: float | None) -> None:

@@ -1,6 +1,6 @@
 """``python -m services.viz --save FILE.rrd | --spawn``: the live stack in Rerun.
 
-Subscribes to scan, odom, tracks, local_plan, plan, goal, cmd_vel and sim/truth and draws them on
+Subscribes to scan, odom, tracks, local_plan, plan, goal, cmd_vel, safety and sim/truth and draws them on
 the wall-clock timeline ``wall`` with a blueprint (the odom map beside the command, cycle-time and
 nearest-person plots). Headless with ``--save``; the file is complete when the service stops."""
 
@@ -13,7 +13,7 @@ import numpy as np
 import rerun as rr
 
 from dompi.geometry import rect_circle_distance
-from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, SimTruth, Tracks
+from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Safety, Scan, SimTruth, Tracks
 from dompi.node import Node, run_service
 from dompi.pose_history import PoseHistory
 
@@ -36,6 +36,7 @@ class VizService:
         node.subscribe("goal", Goal, self.on_goal, depth=4)
         node.subscribe("cmd_vel", CmdVel, self.on_cmd, depth=16)
         node.subscribe("sim/truth", SimTruth, self.on_truth, depth=16)
+        node.subscribe("safety", Safety, self.on_safety, depth=16)
         node.on_close(rr.disconnect)
 
     @staticmethod
@@ -78,6 +79,13 @@ class VizService:
     def on_cmd(self, m: CmdVel) -> None:
         self._at(m.stamp)
         drawing.cmd_vel(m)
+
+    def on_safety(self, m: Safety) -> None:
+        pose = self.history.at(m.stamp)
+        if pose is None:
+            return
+        self._at(m.stamp)
+        drawing.safety(m, pose)
 
     def on_truth(self, m: SimTruth) -> None:
         self._at(m.stamp)

@@ -33,34 +33,44 @@ def _config() -> EpisodeConfig:
     return load_config()
 
 
+@functools.lru_cache(maxsize=1)
+def _safety_params():
+    from dompi.config import load
+    from dompi.safety import SafetyParams
+
+    return load().section("safety", SafetyParams)
+
+
 def run_one(task: tuple) -> dict:
-    """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory)."""
-    scenario_name, planner_name, run, seed, tracks, keep = task
+    """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory, safety)."""
+    scenario_name, planner_name, run, seed, tracks, keep, safety = task
     sc = _scenario(scenario_name)
     episode = sc.episode(seed, stream(seed, run, "scenario"))
     planner = None
     try:
         planner = make_planner(planner_name)
         result = run_episode(episode, planner, make_tracks(tracks), run, seed, _config(),
-                             record=keep)
+                             record=keep, safety=_safety_params() if safety else None)
     except Exception as exc:  # one planner crash must not lose the batch: it is a result
         import traceback
 
         return _error_record(scenario_name, planner_name, run, seed, tracks, exc,
-                             traceback.format_exc())
+                             traceback.format_exc(), safety)
     finally:
         if planner is not None and hasattr(planner, "close"):
             planner.close()
-    result.update(planner=planner_name, run=run, tracks=tracks)
+    result.update(planner=planner_name, run=run, tracks=tracks, safety_layer=safety)
     if not keep:
         result["trajectory"] = result["pedestrian_tracks"] = None
     return result
 
 
-def _error_record(scenario, planner, run, seed, tracks, exc, trace) -> dict:
+def _error_record(scenario, planner, run, seed, tracks, exc, trace, safety) -> dict:
     return {"scenario": scenario, "planner": planner, "run": run, "seed": seed, "tracks": tracks,
+            "safety_layer": safety,
             "outcome": "error", "error": f"{type(exc).__name__}: {exc}", "traceback": trace,
             "success": False, "collision": False, "collided_with": None, "time_to_goal_s": None,
+            "collision_kind": None, "contact_speed_mps": None, "safety": None,
             "sim_time_s": 0.0, "steps": 0, "path_length_m": 0.0, "ate_m": None,
             "min_ped_gap_m": None, "min_ped_center_m": None, "min_static_clearance_m": None,
             "first_sight_s": None, "response_time_s": None, "trajectory": None,
@@ -70,15 +80,19 @@ def _error_record(scenario, planner, run, seed, tracks, exc, trace) -> dict:
 
 
 def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
-              tracks: str = "truth", progress: bool = True) -> list[dict]:
-    """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots)."""
+              tracks: str = "truth", progress: bool = True, safety: bool = False) -> list[dict]:
+    """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots).
+    ``safety`` puts the safety layer (config ``safety``) between each planner and the robot."""
     _config()  # fail on a bad parameter, file or name before starting any worker
+    if safety:
+        _safety_params()
     for s in scenarios:
         _scenario(s)
     for p in planners:
         make_planner(p)
     make_tracks(tracks)
-    tasks = [(s, p, r, seed, tracks, r == 0) for s in scenarios for p in planners for r in range(runs)]
+    tasks = [(s, p, r, seed, tracks, r == 0, safety)
+             for s in scenarios for p in planners for r in range(runs)]
     results: dict[tuple, dict] = {}
     bar = _progress(len(tasks), progress)
     if workers <= 1:
@@ -138,6 +152,13 @@ def aggregate(episodes: list[dict]) -> list[dict]:
             "runs": len(eps),
             "success_pct": 100.0 * sum(e["success"] for e in eps) / len(eps),
             "collision_pct": 100.0 * sum(e["collision"] for e in eps) / len(eps),
+            "active_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "active"),
+            "passive_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "passive"),
+            "static_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "static"),
+            "safety_limited_pct": _safety_share(eps, ("approach", "stop", "no_scan")),
+            "safety_slowdown_pct": _safety_share(eps, ("slowdown",)),
+            "safety_interventions_mean": _mean((e.get("safety") or {}).get("interventions")
+                                               for e in eps if e.get("safety")),
             "ate_m": _mean(e["ate_m"] for e in eps),
             "time_to_goal_s": _mean(e["time_to_goal_s"] for e in eps),
             "path_length_m": _mean(e["path_length_m"] for e in eps),
@@ -158,6 +179,20 @@ def aggregate(episodes: list[dict]) -> list[dict]:
     return rows
 
 
+def _pct(eps, pred) -> float:
+    return 100.0 * sum(bool(pred(e)) for e in eps) / len(eps)
+
+
+def _safety_share(eps, actions) -> float | None:
+    """Share of control steps (pooled) in which the safety layer took one of ``actions``."""
+    with_layer = [e for e in eps if e.get("safety")]
+    if not with_layer:
+        return None
+    total = sum(e["steps"] for e in with_layer)
+    hit = sum(e["steps"] * sum(e["safety"]["pct"].get(a, 0.0) for a in actions) / 100.0 for e in with_layer)
+    return 100.0 * hit / max(total, 1)
+
+
 def _fmt(v, digits=2) -> str:
     return "–" if v is None else f"{v:.{digits}f}"
 
@@ -166,20 +201,24 @@ def format_table(rows: list[dict]) -> str:
     out = []
     for scenario in dict.fromkeys(r["scenario"] for r in rows):
         out += [f"\n### {scenario}\n",
-                "| planner | runs | success % | collision % | ATE m | ms/step mean | ms/step p99 | "
-                "min gap to people m (mean / worst) | min static clearance m | response s (mean / max) |",
-                "|---|---|---|---|---|---|---|---|---|---|"]
+                "| planner | runs | success % | collision % (active / passive / static) | ATE m | "
+                "ms/step mean | ms/step p99 | min gap to people m (mean / worst) | "
+                "min static clearance m | response s (mean / max) | safety limits % of steps |",
+                "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             if r["scenario"] != scenario:
                 continue
             t = r["timing"]
             label = r["planner"] + (f" ({r['errors']} errors)" if r.get("errors") else "")
             out.append(
-                f"| {label} | {r['runs']} | {r['success_pct']:.1f} | {r['collision_pct']:.1f} | "
+                f"| {label} | {r['runs']} | {r['success_pct']:.1f} | {r['collision_pct']:.1f} "
+                f"({r['active_collision_pct']:.1f} / {r['passive_collision_pct']:.1f} / "
+                f"{r['static_collision_pct']:.1f}) | "
                 f"{_fmt(r['ate_m'], 3)} | {_fmt(t['planner_ms_mean'], 3)} | {_fmt(t['planner_ms_p99'], 3)} | "
                 f"{_fmt(r['min_ped_gap_m_mean'])} / {_fmt(r['min_ped_gap_m_worst'])} | "
                 f"{_fmt(r['min_static_clearance_m_mean'])} | "
-                f"{_fmt(r['response_time_s_mean'])} / {_fmt(r['response_time_s_max'])} |")
+                f"{_fmt(r['response_time_s_mean'])} / {_fmt(r['response_time_s_max'])} | "
+                f"{_fmt(r['safety_limited_pct'], 1)} |")
     return "\n".join(out)
 
 
@@ -196,12 +235,13 @@ def run(args) -> int:
     from .plots import plot_figure, plot_trajectories
 
     workers = args.workers or min(os.cpu_count() or 1, 2)
+    safety = args.safety == "on"
     episodes = run_batch(args.scenario, args.planner, args.runs, args.seed, workers, args.tracks,
-                         progress=not args.no_progress)
+                         progress=not args.no_progress, safety=safety)
     rows = aggregate(episodes)
     print(format_table(rows))
     command = {"scenario": args.scenario, "planner": args.planner, "runs": args.runs,
-               "seed": args.seed, "tracks": args.tracks}
+               "seed": args.seed, "tracks": args.tracks, "safety": args.safety}
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(to_json(episodes, rows, command))

@@ -56,11 +56,14 @@ def load_config() -> EpisodeConfig:
 
 
 class _Run:
-    """The state of one simulated robot: its world, planner, track source and random streams."""
+    """The state of one simulated robot: its world, planner, track source, safety layer (or
+    None) and random streams."""
 
     def __init__(self, episode: Episode, world: World, planner, tracks, lidar: LidarModel,
-                 lidar_rng, ped_rng, cfg: EpisodeConfig):
+                 lidar_rng, ped_rng, cfg: EpisodeConfig, safety=None):
         self.episode, self.world, self.planner, self.tracks = episode, world, planner, tracks
+        self.safety = safety
+        self.decision = None
         self.lidar, self.lidar_rng, self.ped_rng, self.cfg = lidar, lidar_rng, ped_rng, cfg
         self.scan = None
         self.scan_pose = None
@@ -73,10 +76,14 @@ class _Run:
     def take_scan(self) -> np.ndarray:
         self.scan, hits = self.lidar.scan(self.world, self.lidar_rng, stamp=self.world.t)
         self.scan_pose = np.array(self.world.robot.pose)
+        if self.safety is not None:
+            self.safety.on_scan(self.scan, self.scan_pose)
         return hits
 
     def update_tracks(self, hits: np.ndarray) -> None:
         self.current_tracks = self.tracks.update(self.scan, hits, self.world)
+        if self.safety is not None:
+            self.safety.on_tracks(self.current_tracks, self.world.t)
 
     def command(self) -> Command:
         r = self.world.robot
@@ -89,10 +96,15 @@ class _Run:
         self.planner_s.append(time.perf_counter() - t0)
         if not (math.isfinite(cmd.v) and math.isfinite(cmd.w)):
             raise ValueError(f"planner {self.planner.name} returned a non-finite command {cmd}")
-        return cmd
+        if self.safety is None:
+            return cmd
+        # the last hop before the wheels, as in the base bridge
+        d = self.decision = self.safety.limit(cmd.v, cmd.w, self.world.t, r.pose, (r.v, r.w))
+        return Command(d.v, d.w, {**cmd.info, "safety": d.action})
 
     def advance(self, cmd: Command) -> None:
-        self.world.step(cmd.v, cmd.w, self.cfg.control_dt_s, self.ped_rng)
+        quick_stop = self.decision is not None and self.decision.quick_stop
+        self.world.step(cmd.v, cmd.w, self.cfg.control_dt_s, self.ped_rng, quick_stop)
 
     def fork_without_pedestrians(self, lidar_state: dict) -> "_Run":
         """The counterfactual: this run's state as it was before the current scan, minus people."""
@@ -104,7 +116,8 @@ class _Run:
         lidar_rng = np.random.default_rng()
         lidar_rng.bit_generator.state = lidar_state
         branch = _Run(self.episode, world, copy.deepcopy(self.planner),
-                      copy.deepcopy(self.tracks), self.lidar, lidar_rng, self.ped_rng, self.cfg)
+                      copy.deepcopy(self.tracks), self.lidar, lidar_rng, self.ped_rng, self.cfg,
+                      copy.deepcopy(self.safety))
         branch.scan, branch.scan_pose = self.scan, self.scan_pose
         branch.current_tracks = list(self.current_tracks)
         return branch
@@ -117,11 +130,23 @@ def _close(run: "_Run | None") -> None:
     return None
 
 
+def make_safety(params, cfg: EpisodeConfig):
+    """The base bridge's safety layer for the lockstep loop: its command period is the control step."""
+    import dataclasses
+
+    from dompi.safety import SafetyLayer
+
+    return SafetyLayer(dataclasses.replace(params, command_period_s=cfg.control_dt_s))
+
+
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
-                cfg: EpisodeConfig | None = None, record: bool = True, observer=None) -> dict:
+                cfg: EpisodeConfig | None = None, record: bool = True, observer=None,
+                safety=None) -> dict:
     """Run one episode to success, collision or timeout; returns its metrics (see metrics.py).
     ``record`` keeps the pedestrians' positions at every step, for plots; ``observer(world,
-    scan, tracks, planner, cmd)``, if given, sees every step before the world advances."""
+    scan, tracks, planner, cmd)``, if given, sees every step before the world advances;
+    ``safety`` (``SafetyParams``, or None for none) puts the safety layer between the planner
+    and the robot."""
     cfg = cfg or EpisodeConfig()
     wall0 = time.perf_counter()
     fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
@@ -130,7 +155,8 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
     lidar = LidarModel(cfg.lidar)
     planner.reset(stream(seed, run, "planner"))
     main = _Run(episode, world, planner, tracks, lidar, stream(seed, run, "lidar"),
-                stream(seed, run, "pedestrians"), cfg)
+                stream(seed, run, "pedestrians"), cfg,
+                None if safety is None else make_safety(safety, cfg))
 
     dt = cfg.control_dt_s
     scan_every = max(1, round(lidar.period_s / dt))
@@ -165,7 +191,7 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
                 branch = _close(branch)
             else:
                 branch.advance(cf)
-        rec.step(world, cmd)
+        rec.step(world, cmd, main.decision)
         if observer is not None:
             observer(world, main.scan, main.current_tracks, planner, cmd)
         main.advance(cmd)

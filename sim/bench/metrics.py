@@ -3,6 +3,13 @@
 - success: the robot centre came within the goal tolerance before the timeout, with no collision.
 - collision: the footprint rectangle overlapped a pedestrian's circle or a static obstacle
   (exact intersection); the episode ends there.
+- collision_kind: whose fault a contact with a person is. ``active`` when, at contact, the point
+  of the footprint nearest the person moved towards them faster than 0.1 m/s (the robot drove
+  into them); ``passive`` when it stood, crept or moved away and was walked into; ``static``
+  for a static obstacle; None without a collision. contact_speed_mps is that speed.
+- safety: with the safety layer on, the share of control steps it passed (clear), capped
+  (slowdown), scaled (approach) or stopped (stop, no_scan), and the number of times it went from
+  clear to limiting (how often it intervened).
 - time_to_goal_s: sim time at success (None otherwise).
 - path_length_m: distance the robot centre travelled.
 - ate_m: mean over control steps of the distance from the robot centre to the reference path
@@ -49,12 +56,20 @@ class Recorder:
         self.episode = episode
         self.record_pedestrians = record_pedestrians
         self.states: list[tuple] = []      # t, x, y, theta, v, w, cmd_v, cmd_w
+        self.safety: dict[str, int] = {}
+        self.interventions = 0
+        self._limiting = False
         self.min_gap = np.inf
         self.min_center = np.inf
         self.min_static = np.inf
         self.peds: list[np.ndarray] = []
 
-    def step(self, world, cmd) -> None:
+    def step(self, world, cmd, decision=None) -> None:
+        if decision is not None:
+            self.safety[decision.action] = self.safety.get(decision.action, 0) + 1
+            if decision.limited and not self._limiting:
+                self.interventions += 1
+            self._limiting = decision.limited
         r = world.robot
         self.states.append((world.t, r.x, r.y, r.theta, r.v, r.w, cmd.v, cmd.w))
         if self.record_pedestrians:
@@ -80,6 +95,9 @@ class Recorder:
             "success": outcome == "success",
             "collision": outcome == "collision",
             "collided_with": world.collided_with or None,
+            "collision_kind": collision_kind(world) if outcome == "collision" else None,
+            "contact_speed_mps": world.contact_speed if outcome == "collision" else None,
+            "safety": self._safety_summary(len(s)),
             "time_to_goal_s": round(world.t, 6) if outcome == "success" else None,
             "sim_time_s": round(world.t, 6),
             "steps": len(s),
@@ -93,3 +111,19 @@ class Recorder:
             "trajectory": s,
             "pedestrian_tracks": np.array(self.peds) if self.peds else None,
         }
+
+    def _safety_summary(self, steps: int) -> dict | None:
+        if not self.safety:
+            return None
+        share = {k: round(100.0 * n / max(steps, 1), 3) for k, n in sorted(self.safety.items())}
+        return {"pct": share, "interventions": self.interventions}
+
+
+ACTIVE_CONTACT_MPS = 0.1
+
+
+def collision_kind(world) -> str:
+    """``active``, ``passive`` or ``static`` for the world's first contact (see the module text)."""
+    if world.contact_speed is None:
+        return "static"
+    return "active" if world.contact_speed > ACTIVE_CONTACT_MPS else "passive"

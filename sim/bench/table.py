@@ -59,7 +59,7 @@ def run(args) -> int:
     workers = args.workers or min(os.cpu_count() or 1, 2)
     t0 = time.perf_counter()
     episodes = run_batch(scenarios, planners, runs, args.seed, workers, args.tracks,
-                         progress=not args.no_progress)
+                         progress=not args.no_progress, safety=args.safety == "on")
     minutes = (time.perf_counter() - t0) / 60
     rows = aggregate(episodes)
     out = Path(args.out)
@@ -67,7 +67,7 @@ def run(args) -> int:
     command = " ".join(["dompi bench table"] + sys.argv[3:])
     header = (f"Reproduced with `{command}` in {minutes:.1f} min on {os.cpu_count()} cores "
               f"({workers} workers), seed {args.seed}, {runs} runs per scenario and planner, "
-              f"tracks: {args.tracks}.\n")
+              f"tracks: {args.tracks}, safety layer {args.safety}.\n")
     md = header + "\n## Beside the paper\n\n" + comparison(rows) + "\n\n## All metrics\n" + format_table(rows) + "\n"
     out.with_suffix(".md").write_text(md)
     out.with_suffix(".json").write_text(to_json(episodes, rows, {

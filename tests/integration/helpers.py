@@ -160,7 +160,45 @@ def cmd_pub(v: str, w: str, duration_s: str = "1e9", name: str = "cmd_pub") -> N
     node.spin()
 
 
+def scan_pub(schedule: str) -> None:
+    """Scans at 10 Hz following ``schedule``, phases ``kind:seconds`` joined by commas: ``room``
+    (a 6 m round room, valid), ``zeros`` (every beam 0, below range_min), ``inf`` (no return at
+    all), ``short`` (17 beams at the 800-beam increment). Prints ``phase KIND WALLTIME`` at each
+    phase's first scan, then ``done``."""
+    import math
+
+    from dompi.msgs import Scan
+
+    phases = [(k, float(s)) for k, s in (item.split(":") for item in schedule.split(","))]
+    inc = 2 * math.pi / 800
+    ranges = {"room": np.full(800, 6.0, np.float32), "zeros": np.zeros(800, np.float32),
+              "inf": np.full(800, np.inf, np.float32), "short": np.full(17, 2.0, np.float32)}
+    node = Node("scan_pub")
+    state = {"i": 0, "t0": time.monotonic(), "announced": -1}
+
+    def tick() -> None:
+        i = state["i"]
+        if i >= len(phases):
+            return
+        kind, seconds = phases[i]
+        if time.monotonic() - state["t0"] >= seconds:
+            state["i"], state["t0"] = i + 1, time.monotonic()
+            if i + 1 >= len(phases):
+                print("done", flush=True)
+            return
+        if state["announced"] != i:
+            state["announced"] = i
+            print(f"phase {kind} {time.time():.6f}", flush=True)
+        node.publish("scan", Scan(stamp=time.time(), ranges=ranges[kind], angle_min=-math.pi,
+                                  angle_increment=inc))
+
+    node.timer(0.1, tick)
+    print("ready", flush=True)
+    node.spin()
+
+
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
     {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
-     "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub}[role](*args)
+     "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub,
+     "scan_pub": scan_pub}[role](*args)

@@ -6,8 +6,8 @@ import hashlib
 
 import numpy as np
 
-from dompi.msgs import (BaseState, CmdVel, Goal, LocalPlan, Odometry, Path, Scan, SimTruth,
-                        Track, Tracks)
+from dompi.msgs import (BaseState, CmdVel, Goal, LocalPlan, Odometry, Path, Safety, Scan,
+                        SimTruth, Track, Tracks)
 
 STAMP = 1_765_000_000.25
 
@@ -35,6 +35,11 @@ def samples() -> dict[str, object]:
                                 predictions=rng.normal(size=(2, 30, 2)).astype(np.float32),
                                 status="ok", cycle_ms=2.1),
         "cmd_vel": CmdVel(stamp=STAMP, v=0.5, w=0.1),
+        "safety": Safety(stamp=STAMP, action="approach", reason="return 0.62 m away in the protective field",
+                         v_requested=0.8, w_requested=0.1, v=0.45, w=0.056, scan_age=0.04,
+                         field=np.array([[0.4, 0.35], [-0.4, 0.35], [-0.4, -0.35], [0.9, -0.35],
+                                         [0.4, 0.35]], np.float32),
+                         triggers=np.array([[0.95, 0.1]], np.float32)),
         "sim/truth": SimTruth(stamp=STAMP, sim_time=12.5, x=1.0, y=2.0, theta=0.1, v=0.5,
                               pedestrians=np.array([[3.0, 1.0, -1.2, 0.0, 0.3]]),
                               pedestrian_ids=np.array([4]), collision=False),

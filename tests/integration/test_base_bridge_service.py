@@ -19,9 +19,12 @@ from sim.devices.chassis import SimulatedChassis
 
 
 
-def start_bridge(spawn, channel: str, name: str = "bridge") -> Proc:
+def start_bridge(spawn, channel: str, name: str = "bridge", safety: bool = False) -> Proc:
+    """The bridge on its own: no lidar, so its safety layer is off unless a test feeds scans
+    (tests/integration/test_safety_stack.py tests the layer with the whole stack)."""
     env = bus_env(spawn.endpoint, spawn.robot)
-    env.update(CAN_INTERFACE="slcan", CAN_CHANNEL=channel, DOMPI__NODE__LOG_THROTTLE_S="0.5")
+    env.update(CAN_INTERFACE="slcan", CAN_CHANNEL=channel, DOMPI__NODE__LOG_THROTTLE_S="0.5",
+               DOMPI__SAFETY__ENABLED="true" if safety else "false")
     return Proc([sys.executable, "-m", "services.base_bridge"], env, spawn.workdir, name)
 
 

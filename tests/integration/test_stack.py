@@ -141,7 +141,7 @@ def test_crossing_walk_end_to_end_with_its_recording(up_factory, tmp_path):
     for entity in ("/world/scan", "/world/robot", "/world/tracks", "/world/tracks/velocity",
                    "/world/plan/predictions", "/world/plan/samples", "/world/plan/chosen",
                    "/world/plan/reference", "/plots/cmd_vel/v", "/plots/cmd_vel/w", "/plots/cycle_ms",
-                   "/plots/nearest_person_m"):
+                   "/plots/nearest_person_m", "/world/safety/field", "/plots/cmd_vel/v_sent"):
         assert f" - {entity} " in listing, f"{entity} missing from the recording"
 
 

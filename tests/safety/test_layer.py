@@ -14,27 +14,7 @@ from dompi.msgs import Scan, Track
 from dompi.safety import SafetyLayer, SafetyParams
 from dompi.safety import field as fld
 
-N = 800
-INC = 2 * math.pi / N
-ANGLES = -math.pi + INC * np.arange(N)
-
-
-def scan_of_points(xs, ys, stamp=100.0, fill=np.inf) -> Scan:
-    """A scan (robot frame) whose beams hit the given points; every other beam is ``fill``."""
-    r = np.full(N, fill, dtype=np.float64)
-    for x, y in zip(xs, ys):
-        i = int(round((math.atan2(y, x) + math.pi) / INC)) % N
-        r[i] = min(r[i], math.hypot(x, y))
-    return Scan(stamp=stamp, ranges=r.astype(np.float32), angle_min=-math.pi, angle_increment=INC)
-
-
-def wall_scan(x_wall: float, stamp=100.0) -> Scan:
-    """A wall across the robot's way at x = x_wall, and a far room all round."""
-    c = np.cos(ANGLES)
-    r = np.full(N, 6.0)
-    ahead = c > 1e-3
-    r[ahead] = np.minimum(x_wall / c[ahead], 6.0)
-    return Scan(stamp=stamp, ranges=r.astype(np.float32), angle_min=-math.pi, angle_increment=INC)
+from safety_scenes import ANGLES, INC, N, scan_of_points, wall_scan  # noqa: F401
 
 
 def layer(**changes) -> SafetyLayer:
@@ -111,13 +91,16 @@ def test_straight_at_a_wall_the_speed_is_the_largest_that_stops_with_the_margin(
     p = dataclasses.replace(p, warning=dataclasses.replace(p.warning, enabled=False))
     lay = SafetyLayer(p)
     lay.on_scan(wall_scan(0.6), (0, 0, 0))
-    d = lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0))
+    d = lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0), velocity=(0.7, 0.0))
     free = 0.6 - p.footprint_length_m / 2 - p.margin_m
     lat, a = p.command_period_s + p.actuator_delay_s, p.brake_decel_mps2
     expected = a * (-lat + math.sqrt(lat * lat + 2 * free / a))
-    assert d.action == "approach" and d.quick_stop
+    assert d.action == "approach" and not d.quick_stop   # the robot (0.7 m/s) is below the limit
     assert d.v == pytest.approx(expected, rel=0.02)
     assert d.v * lat + d.v ** 2 / (2 * a) == pytest.approx(free, rel=0.04)
+    # at 0.85 m/s the robot itself cannot stop in time any more: stop, at the quick-stop ramp
+    d = lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0), velocity=(0.85, 0.0))
+    assert (d.action, d.v, d.quick_stop) == ("stop", 0.0, True)
     # farther away the wall is only in the warning field: a speed cap, no quick stop
     lay = SafetyLayer(SafetyParams())
     lay.on_scan(wall_scan(1.2, stamp=100.1), (0, 0, 0))
