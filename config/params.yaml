@@ -216,10 +216,13 @@ safety:                           # the layer between the planner and CAN (dompi
   warning: {enabled: true, time_s: 1.0, speed_mps: 0.4}   # a return within 1 s at the requested speed caps |v|
   tracks:                         # people from the tracker, predicted over the stopping time
     enabled: true
-    confirmed_only: true
+    confirmed_only: false         # tentative tracks count too: a person stepping out, before confirmation
     padding_m: 0.05
     max_age_s: 0.5
     max_speed_mps: 3.0
+    sigmas: 2.0                   # a track's circle grows by 2 σ of its position, and of its velocity × t
+    max_growth_mps: 1.5           # ... that velocity term at most a brisk walk
+    max_position_growth_m: 0.3
 
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)

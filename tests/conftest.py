@@ -108,3 +108,24 @@ def spawn(router, tmp_path, request):
     yield start
     for p in procs:
         p.close()
+
+
+@pytest.fixture
+def chassis():
+    """The simulated chassis (the firmware core behind SLCAN) on a free loopback port."""
+    from sim.devices.chassis import SimulatedChassis
+
+    c = SimulatedChassis()
+    c.serve_tcp()
+    c.start()
+    yield c
+    c.close()
+
+
+def start_bridge(spawn, channel: str, name: str = "bridge", safety: bool = False) -> Proc:
+    """The base bridge as a process on the CAN ``channel`` (slcan). On its own it has no lidar,
+    so its safety layer is off unless asked for (tests/integration/test_safety_stack.py)."""
+    env = bus_env(spawn.endpoint, spawn.robot)
+    env.update(CAN_INTERFACE="slcan", CAN_CHANNEL=channel, DOMPI__NODE__LOG_THROTTLE_S="0.5",
+               DOMPI__SAFETY__ENABLED="true" if safety else "false")
+    return Proc([sys.executable, "-m", "services.base_bridge"], env, spawn.workdir, name)

@@ -153,9 +153,10 @@ def _pose_at(v, w, p):
 
 
 @njit(cache=True)
-def braking_meets_circles(cx, cy, cvx, cvy, cr, v, w, s, latency, beta, hl, hw, dt):
-    """Does the body, at s times (v, ω) for ``latency`` and then braking at β to rest, come
-    within a circle (centre moving at constant velocity, robot frame at t = 0)? Checked every dt."""
+def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt):
+    """Does the body, at s times (v, ω) for ``latency`` and then braking at β to rest, touch a
+    circle (centre moving at constant velocity, robot frame at t = 0; radius cr growing by cg per
+    second, the reach of an uncertain velocity)? Checked every dt."""
     t_stop = latency + s / beta
     n = int(math.ceil(t_stop / dt)) + 1
     for k in range(n + 1):
@@ -172,6 +173,6 @@ def braking_meets_circles(cx, cy, cvx, cvy, cr, v, w, s, latency, beta, hl, hw, 
             lx, ly = c * ox + sn * oy, -sn * ox + c * oy
             qx, qy = abs(lx) - hl, abs(ly) - hw
             out = math.hypot(max(qx, 0.0), max(qy, 0.0))
-            if out + min(max(qx, qy), 0.0) < cr[j]:
+            if out + min(max(qx, qy), 0.0) < cr[j] + cg[j] * t:
                 return True
     return False

@@ -93,7 +93,7 @@ class SafetyLayer:
         self._ys = np.zeros(0)
         self._scan_stamp = -math.inf
         self._scan_pose = None
-        self._tracks = np.zeros((0, 5))        # x, y, vx, vy, radius in the fixed frame
+        self._tracks = np.zeros((0, 6))        # x, y, vx, vy, radius, radius growth (m/s), fixed frame
         self._tracks_stamp = -math.inf
         self.last: Decision | None = None
 
@@ -136,8 +136,13 @@ class SafetyLayer:
             speed = math.hypot(vx, vy)
             if speed > tp.max_speed_mps:
                 vx, vy = vx * tp.max_speed_mps / speed, vy * tp.max_speed_mps / speed
-            rows.append((t.x, t.y, vx, vy, t.radius + tp.padding_m))
-        self._tracks = np.array(rows, dtype=np.float64).reshape(-1, 5)
+            cov = np.asarray(t.covariance, dtype=np.float64)
+            pos_sigma = math.sqrt(max(cov[0, 0], cov[1, 1], 0.0))
+            vel_sigma = math.sqrt(max(cov[2, 2], cov[3, 3], 0.0))
+            grow_r = min(tp.sigmas * pos_sigma, tp.max_position_growth_m)
+            grow_v = min(tp.sigmas * vel_sigma, tp.max_growth_mps)
+            rows.append((t.x, t.y, vx, vy, t.radius + tp.padding_m + grow_r, grow_v))
+        self._tracks = np.array(rows, dtype=np.float64).reshape(-1, 6)
         self._tracks_stamp = stamp
 
     def points(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
@@ -219,7 +224,8 @@ class SafetyLayer:
         return Decision(v * s, w * s, action, reason, requested=req, free_time_s=t_free, trigger=trigger)
 
     def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
-        """The largest scale up to ``s_max`` at which braking meets no predicted person."""
+        """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,
+        and let them pass) when even an immediate stop would."""
         tp = self.p.tracks
         if not tp.enabled or not len(self._tracks) or s_max <= 0.0 or pose is None \
                 or now - self._tracks_stamp > tp.max_age_s:
@@ -233,7 +239,7 @@ class SafetyLayer:
         near = np.hypot(cx, cy) < 10.0
         if not near.any():
             return s_max
-        args = (cx[near], cy[near], cvx[near], cvy[near], tr[near, 4] + self.p.margin_m)
+        args = (cx[near], cy[near], cvx[near], cvy[near], tr[near, 4] + self.p.margin_m, tr[near, 5])
         lat, hl, hw, step = self.latency_s, self.hl, self.hw, 0.02
 
         def meets(scale):
@@ -295,7 +301,7 @@ class SafetyLayer:
         for v, w in ((0.5, 0.0), (0.5, 0.5), (0.0, -0.5)):
             fld.free_time(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
             fld.times_to_contact(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
-            fld.braking_meets_circles(xs, ys, xs, ys, np.ones(2), v, w, 1.0, 0.1, 3.0,
+            fld.braking_meets_circles(xs, ys, xs, ys, np.ones(2), np.ones(2), v, w, 1.0, 0.1, 3.0,
                                       self.hl, self.hw, 0.02)
         fld.largest_scale(1.0, 0.1, 3.0)
 

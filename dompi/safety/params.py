@@ -24,10 +24,14 @@ class TrackSource:
     """People from ``tracks``, predicted over the stopping time: a second source, never the only one."""
 
     enabled: bool = param(True)
-    confirmed_only: bool = param(True)
+    confirmed_only: bool = param(False)                # tentative tracks count, with their covariance
     padding_m: float = param(0.05, ge=0.0, le=2.0)     # added to each track's radius
     max_age_s: float = param(0.5, gt=0.0)              # older tracks are ignored
     max_speed_mps: float = param(3.0, gt=0.0)          # faster estimates are clipped to this
+    sigmas: float = param(2.0, ge=0.0, le=5.0)         # a track's circle grows by this many σ of its
+                                                       # position, and of its velocity times t
+    max_growth_mps: float = param(1.5, ge=0.0, le=5.0)  # the velocity σ term at most (a brisk walk)
+    max_position_growth_m: float = param(0.3, ge=0.0, le=2.0)
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ import sys
 import time
 
 import pytest
-from conftest import Proc, bus_env, wait_until
+from conftest import Proc, start_bridge, wait_until
 
 from dompi.config import load
 from dompi.msgs import BaseState, Odometry
@@ -17,15 +17,6 @@ from dompi.router import free_port
 from sim.devices.chassis import SimulatedChassis
 
 
-
-
-def start_bridge(spawn, channel: str, name: str = "bridge", safety: bool = False) -> Proc:
-    """The bridge on its own: no lidar, so its safety layer is off unless a test feeds scans
-    (tests/integration/test_safety_stack.py tests the layer with the whole stack)."""
-    env = bus_env(spawn.endpoint, spawn.robot)
-    env.update(CAN_INTERFACE="slcan", CAN_CHANNEL=channel, DOMPI__NODE__LOG_THROTTLE_S="0.5",
-               DOMPI__SAFETY__ENABLED="true" if safety else "false")
-    return Proc([sys.executable, "-m", "services.base_bridge"], env, spawn.workdir, name)
 
 
 class Watch:
@@ -44,15 +35,6 @@ class Watch:
 
     def close(self) -> None:
         self.node.close()
-
-
-@pytest.fixture
-def chassis():
-    c = SimulatedChassis()
-    c.serve_tcp()
-    c.start()
-    yield c
-    c.close()
 
 
 def nonzero(commands) -> list:

@@ -11,13 +11,12 @@ import time
 
 import pytest
 
-from conftest import Proc, bus_env, wait_until
+from conftest import Proc, bus_env, start_bridge, wait_until
 from dompi.config import load
 from dompi.msgs import Safety, SimTruth
 from dompi.node import Node
 from dompi.router import free_port
 from dompi.safety import SafetyParams
-from sim.devices.chassis import SimulatedChassis
 from dompi.tools.stats import query_stats
 
 pytestmark = pytest.mark.timeout(240)
@@ -105,7 +104,7 @@ def test_a_rogue_full_speed_command_at_a_wall_stops_short_with_the_margin(spawn,
         assert p.margin_m - 0.05 <= gap <= p.margin_m + 0.45
         assert peak > 0.6                                 # it did drive fast: this is not a freeze
         actions = {s.action for s in watch.safety}
-        assert {"slowdown", "approach"} & actions and "stop" in actions | {"approach"}
+        assert "slowdown" in actions and actions & {"approach", "stop"}, actions   # capped, then limited
     finally:
         watch.close()
 
@@ -135,19 +134,8 @@ def test_a_killed_lidar_stops_the_robot_within_half_a_second_and_it_moves_again(
         watch.close()
 
 
-@pytest.fixture
-def chassis():
-    c = SimulatedChassis()
-    c.serve_tcp()
-    c.start()
-    yield c
-    c.close()
-
-
 def test_absurd_scans_never_crash_the_bridge_are_counted_and_never_clear_the_field(spawn, chassis):
-    env = bus_env(spawn.endpoint, spawn.robot)
-    env.update(CAN_INTERFACE="slcan", CAN_CHANNEL=chassis.adapter.endpoint.url, DOMPI__SAFETY__ENABLED="true")
-    bridge = Proc([sys.executable, "-m", "services.base_bridge"], env, spawn.workdir, "bridge")
+    bridge = start_bridge(spawn, chassis.adapter.endpoint.url, safety=True)
     try:
         assert bridge.wait_for("safety layer on", 60, stream="stderr"), bridge.stderr()
         pub = spawn("cmd_pub", "0.4", "0.0")
@@ -180,9 +168,7 @@ def test_absurd_scans_never_crash_the_bridge_are_counted_and_never_clear_the_fie
 
 
 def test_the_layer_can_be_switched_off_by_parameter_and_says_so(spawn, chassis):
-    env = bus_env(spawn.endpoint, spawn.robot)
-    env.update(CAN_INTERFACE="slcan", CAN_CHANNEL=chassis.adapter.endpoint.url, DOMPI__SAFETY__ENABLED="false")
-    bridge = Proc([sys.executable, "-m", "services.base_bridge"], env, spawn.workdir, "bridge")
+    bridge = start_bridge(spawn, chassis.adapter.endpoint.url, safety=False)
     try:
         assert bridge.wait_for("safety layer OFF", 60, stream="stderr"), bridge.stderr()
         pub = spawn("cmd_pub", "0.4", "0.0")

@@ -204,9 +204,10 @@ def test_a_tracked_person_walking_into_the_path_limits_before_the_scan_does():
     lay.on_tracks([person(1.2, 0.0, -1.4, 0.0)], stamp=100.0)
     d = lay.limit(0.8, 0.0, now=100.05, pose=(0, 0, 0))
     assert d.action in ("approach", "stop") and d.v < 0.8 and "person" in d.reason
-    # walking away, or a tentative track (ignored by default), or tracks switched off: no limit
+    # walking away, or a tentative track where only confirmed ones count, or tracks switched
+    # off: no limit
     for tracks, params in (([person(1.2, 0.0, 1.4, 0.0)], {}),
-                           ([person(1.2, 0.0, -1.4, 0.0, confirmed=False)], {}),
+                           ([person(1.2, 0.0, -1.4, 0.0, confirmed=False)], {"confirmed_only": True}),
                            ([person(1.2, 0.0, -1.4, 0.0)], {"enabled": False})):
         other = layer(tracks=params)
         other.on_scan(room, (0, 0, 0))
@@ -226,3 +227,22 @@ def test_the_field_outline_grows_with_speed_and_bends_with_the_turn():
     assert fast[:, 0].max() > slow[:, 0].max() > 0.4
     left = lay.field_outline(0.8, 0.8)
     assert left[:, 1].max() > fast[:, 1].max()
+
+
+def test_an_uncertain_velocity_grows_the_person_over_the_stopping_time():
+    """A tentative track beside the path, its velocity unknown (σ 1.5 m/s, as the tracker starts
+    one): it could step in before the robot stops, so the robot slows. Known to stand (σ ≈ 0),
+    the same person is passed."""
+    room = wall_scan(6.0)
+    unsure = person(1.4, 0.75, 0.0, 0.0, confirmed=False)
+    unsure.covariance = np.diag([0.01, 0.01, 1.5 ** 2, 1.5 ** 2])
+    sure = person(1.4, 0.75, 0.0, 0.0)
+    sure.covariance = np.diag([1e-4, 1e-4, 1e-4, 1e-4])
+    results = {}
+    for name, track in (("unsure", unsure), ("sure", sure)):
+        lay = layer()
+        lay.on_scan(room, (0, 0, 0))
+        lay.on_tracks([track], stamp=100.0)
+        results[name] = lay.limit(0.8, 0.0, now=100.05, pose=(0, 0, 0))
+    assert results["unsure"].action == "approach" and results["unsure"].v < 0.8
+    assert results["sure"].action == "clear" and results["sure"].v == 0.8
