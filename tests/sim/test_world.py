@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from dompi.planning import Footprint
 from sim.pedestrians import Crowd, PedestrianSpec
@@ -108,3 +109,49 @@ def test_occupancy_grid_covers_every_obstacle():
     far = (rect_point_signed_distance(pts[:, 0], pts[:, 1], 1.0, 1.0, 0.3, 0.5, 0.2) > 0.08) & (
         np.hypot(pts[:, 0] + 1, pts[:, 1] + 1) > 0.38)
     assert not occ[far].any(), "the grid must not inflate obstacles by more than a cell"
+
+
+def _contact(robot_cmd, person_from, person_to, person_speed, quick_stop=False):
+    """Step a robot commanded ``robot_cmd`` and one person walking until they touch; the world."""
+    robot = DiffDriveRobot(RobotParams(lag_s=0.0, max_accel_mps2=100.0))
+    crowd = Crowd([PedestrianSpec(1, np.array([person_from, person_to]), speed_mps=person_speed,
+                                  radius_m=0.3)])
+    world = World(StaticWorld([], [], (-10, -10, 10, 10)), robot, crowd, Footprint(0.6, 0.5))
+    rng = np.random.default_rng(0)
+    for _ in range(400):
+        world.step(*robot_cmd, DT, rng, quick_stop)
+        if world.collided:
+            return world
+    raise AssertionError("they never touched")
+
+
+def test_a_robot_standing_still_and_walked_into_is_a_passive_contact():
+    from sim.bench.metrics import collision_kind
+
+    w = _contact((0.0, 0.0), [3.0, 0.0], [-3.0, 0.0], 1.2)
+    assert w.contact_speed == 0.0 and collision_kind(w) == "passive"
+    # backing away from someone faster than the robot is passive too: it moves away from them
+    w = _contact((-0.3, 0.0), [3.0, 0.0], [-3.0, 0.0], 1.4)
+    assert w.contact_speed < 0.0 and collision_kind(w) == "passive"
+
+
+def test_a_robot_driving_into_a_person_is_an_active_contact_even_a_standing_one():
+    from sim.bench.metrics import collision_kind
+
+    w = _contact((0.6, 0.0), [2.0, 0.0], [3.0, 0.0], 0.0)
+    assert w.contact_speed == pytest.approx(0.6, abs=1e-6) and collision_kind(w) == "active"
+    # turning in place into someone beside the front corner: the corner's speed counts
+    w = _contact((0.0, 1.5), [0.2, 0.6], [0.2, 1.6], 0.0)
+    assert w.contact_speed > 0.1 and collision_kind(w) == "active"
+
+
+def test_a_quick_stop_brakes_at_the_firmware_ramp_not_the_normal_limit():
+    p = RobotParams(lag_s=0.0, max_accel_mps2=1.5, quick_stop_decel_mps2=6.0)
+    normal, quick = DiffDriveRobot(p), DiffDriveRobot(p)
+    normal.v = quick.v = 0.8
+    normal.step(0.0, 0.0, DT)
+    quick.step(0.0, 0.0, DT, quick_stop=True)
+    assert normal.v == pytest.approx(0.8 - 1.5 * DT) and quick.v == pytest.approx(0.8 - 6.0 * DT)
+    # the bit never makes the robot speed up faster
+    quick.step(0.8, 0.0, DT, quick_stop=True)
+    assert quick.v == pytest.approx(0.8 - 6.0 * DT + 1.5 * DT)
