@@ -11,6 +11,7 @@ names everybody needs. An error reads like ``params.yaml: zenoh.connect_retry_s 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import re
 import typing
@@ -34,9 +35,12 @@ class ConfigError(UserError):
     """A parameter file or override that cannot be used; the text names the key and the fix."""
 
 
-def param(default: Any, *, gt=None, ge=None, lt=None, le=None, choices=None, pattern=None, doc=""):
-    """A parameter with its default and its admissible values (checked on load)."""
-    rules = dict(gt=gt, ge=ge, lt=lt, le=le, choices=choices, pattern=pattern, doc=doc)
+def param(default: Any, *, gt=None, ge=None, lt=None, le=None, choices=None, pattern=None, doc="",
+          nonfinite=False):
+    """A parameter with its default and its admissible values (checked on load). A float must be
+    finite unless ``nonfinite`` says that infinity or NaN means something for it."""
+    rules = dict(gt=gt, ge=ge, lt=lt, le=le, choices=choices, pattern=pattern, doc=doc,
+                 nonfinite=nonfinite)
     if isinstance(default, (list, dict)):
         return field(default_factory=lambda: type(default)(default), metadata=rules)
     return field(default=default, metadata=rules)
@@ -78,6 +82,8 @@ def _coerce(value: Any, tp: Any, where: str) -> Any:
 
 
 def _check_rules(value: Any, rules: Mapping[str, Any], where: str) -> None:
+    if isinstance(value, float) and not math.isfinite(value) and not rules.get("nonfinite"):
+        raise ConfigError(f"{where} must be a finite number (got {value!r})")
     bounds = (("gt", ">", lambda a, b: a > b), ("ge", ">=", lambda a, b: a >= b),
               ("lt", "<", lambda a, b: a < b), ("le", "<=", lambda a, b: a <= b))
     for name, symbol, ok in bounds:

@@ -90,3 +90,20 @@ def test_service_sections_parse_with_bounds(tmp_path):
     p = write(tmp_path, "planner:\n  temperature: -1\n")
     with pytest.raises(ConfigError, match=r"params.yaml: planner.temperature must be > 0.0 \(got -1.0\)"):
         config.load(p, env={}).section("planner", _Params)
+
+
+@pytest.mark.parametrize("key,value", [
+    ("BASE_BRIDGE__CMD_TIMEOUT_S", ".inf"),        # a stale command would never time out
+    ("PLANNER__LIMITS__V_MAX_MPS", ".inf"),
+    ("PLANNER__LIMITS__V_MIN_MPS", ".nan"),
+    ("SAFETY__MARGIN_M", ".nan"),
+])
+def test_non_finite_numbers_are_refused_naming_the_key(key, value):
+    from dompi.safety import SafetyParams
+    from services.base_bridge.params import BaseBridgeParams
+    from services.planner.params import PlannerParams
+
+    section = key.split("__")[0].lower()
+    cls = {"base_bridge": BaseBridgeParams, "planner": PlannerParams, "safety": SafetyParams}[section]
+    with pytest.raises(ConfigError, match="must be a finite number"):
+        config.load(env={f"DOMPI__{key}": value}).section(section, cls)
