@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from . import field as fld
 from .params import SafetyParams
@@ -304,12 +305,11 @@ class SafetyLayer:
             fld.braking_meets_circles(xs, ys, xs, ys, np.ones(2), np.ones(2), v, w, 1.0, 0.1, 3.0,
                                       self.hl, self.hw, 0.02)
         fld.largest_scale(1.0, 0.1, 3.0)
+        self.field_outline(0.5, 0.5)
 
 
 
 def _hull(pts: np.ndarray) -> np.ndarray:
     """The closed convex hull of the swept corners (an arc's swept field is close to convex)."""
-    from scipy.spatial import ConvexHull
-
     ring = pts[ConvexHull(pts).vertices]
     return np.vstack([ring, ring[:1]])

@@ -164,7 +164,7 @@ def scan_pub(schedule: str) -> None:
     """Scans at 10 Hz following ``schedule``, phases ``kind:seconds`` joined by commas: ``room``
     (a 6 m round room, valid), ``zeros`` (every beam 0, below range_min), ``inf`` (no return at
     all), ``short`` (17 beams at the 800-beam increment). Prints ``phase KIND WALLTIME`` at each
-    phase's first scan, then ``done``."""
+    phase's first scan, then ``done {KIND: scans sent}``."""
     import math
 
     from dompi.msgs import Scan
@@ -174,7 +174,7 @@ def scan_pub(schedule: str) -> None:
     ranges = {"room": np.full(800, 6.0, np.float32), "zeros": np.zeros(800, np.float32),
               "inf": np.full(800, np.inf, np.float32), "short": np.full(17, 2.0, np.float32)}
     node = Node("scan_pub")
-    state = {"i": 0, "t0": time.monotonic(), "announced": -1}
+    state = {"i": 0, "t0": time.monotonic(), "announced": -1, "sent": {}}
 
     def tick() -> None:
         i = state["i"]
@@ -184,8 +184,9 @@ def scan_pub(schedule: str) -> None:
         if time.monotonic() - state["t0"] >= seconds:
             state["i"], state["t0"] = i + 1, time.monotonic()
             if i + 1 >= len(phases):
-                print("done", flush=True)
+                print("done " + json.dumps(state["sent"]), flush=True)
             return
+        state["sent"][kind] = state["sent"].get(kind, 0) + 1
         if state["announced"] != i:
             state["announced"] = i
             print(f"phase {kind} {time.time():.6f}", flush=True)

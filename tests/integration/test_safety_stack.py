@@ -5,6 +5,7 @@ the wall."""
 
 from __future__ import annotations
 
+import json
 import signal
 import sys
 import time
@@ -160,8 +161,10 @@ def test_absurd_scans_never_crash_the_bridge_are_counted_and_never_clear_the_fie
         assert bridge.popen.poll() is None
         stats = bridge_stats(spawn)
         bad = stats["safety"]["bad_scans"]
-        print(f"bad scans counted: {bad}")
-        assert bad >= 3 * 14                                  # 1.5 s each at 10 Hz, all three kinds
+        sent = json.loads(scans.stdout().split("done ", 1)[1].splitlines()[0])
+        sent_bad = sent["zeros"] + sent["inf"] + sent["short"]
+        print(f"bad scans counted: {bad} of {sent_bad} sent")
+        assert sent_bad >= 3 and sent_bad - 2 <= bad <= sent_bad     # each one counted
         pub.close()
     finally:
         bridge.close()
