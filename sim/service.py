@@ -77,7 +77,13 @@ class SimService:
         w = self.rt.world
         if w.collided and not self._collided:
             self._collided = True
-            self.node.log.warning("collision with %s at t %.2f s", w.collided_with, w.t)
+            if w.contact_speed is None:
+                self.node.log.warning("collision with %s at t %.2f s", w.collided_with, w.t)
+            else:
+                kind = w.contact_kind()
+                self.node.log.warning("collision with %s at t %.2f s: %s, the robot moving at "
+                                      "%+.2f m/s towards them", w.collided_with, w.t, kind,
+                                      w.contact_speed)
         if self._n % self._truth_every == 0:
             self.node.publish("sim/truth", self.rt.truth(time.time()))
 

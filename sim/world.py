@@ -20,6 +20,9 @@ from .pedestrians import Crowd
 from .robot import DiffDriveRobot
 
 
+ACTIVE_CONTACT_MPS = 0.1   # faster than this towards a person at contact: the robot drove into them
+
+
 @dataclass(frozen=True)
 class Box:
     cx: float
@@ -114,6 +117,14 @@ class World:
         fp, r = self.footprint, self.robot
         return rect_circle_distance(r.x, r.y, r.theta, fp.half_length, fp.half_width,
                                     self.crowd.pos[:, 0], self.crowd.pos[:, 1], self.crowd.radius)
+
+    def contact_kind(self) -> str:
+        """Whose fault the first contact was: ``active`` when the robot moved towards the person
+        faster than ACTIVE_CONTACT_MPS, ``passive`` when it stood or moved away and was walked
+        into, ``static`` for a static obstacle."""
+        if self.contact_speed is None:
+            return "static"
+        return "active" if self.contact_speed > ACTIVE_CONTACT_MPS else "passive"
 
     def closing_speed(self, i: int) -> float:
         """How fast the robot's body moves towards pedestrian ``i`` at its nearest point: the

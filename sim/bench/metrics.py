@@ -119,11 +119,7 @@ class Recorder:
         return {"pct": share, "interventions": self.interventions}
 
 
-ACTIVE_CONTACT_MPS = 0.1
-
 
 def collision_kind(world) -> str:
-    """``active``, ``passive`` or ``static`` for the world's first contact (see the module text)."""
-    if world.contact_speed is None:
-        return "static"
-    return "active" if world.contact_speed > ACTIVE_CONTACT_MPS else "passive"
+    """``active``, ``passive`` or ``static`` for the world's first contact (see World.contact_kind)."""
+    return world.contact_kind()
