@@ -8,7 +8,7 @@ import sys
 import time
 
 import pytest
-from conftest import Proc, start_bridge, wait_until
+from conftest import Proc, bus_env, start_bridge, wait_until
 
 from dompi.config import load
 from dompi.msgs import BaseState, Odometry

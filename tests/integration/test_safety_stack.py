@@ -152,8 +152,8 @@ def test_absurd_scans_never_crash_the_bridge_are_counted_and_never_clear_the_fie
         def moving(t0, t1):
             return [c for c in cmds if t0 <= c[0] < t1 and c[1] > 0.0]
 
-        room0, zeros, inf, short, room1 = (phases["room"][0], phases["zeros"][0], phases["inf"][0],
-                                           phases["short"][0], phases["room"][1])
+        room0, zeros, room1 = phases["room"][0], phases["zeros"][0], phases["room"][1]
+        assert phases["zeros"][0] < phases["inf"][0] < phases["short"][0] < room1
         assert moving(room0 + 0.5, zeros), "valid scans of an open room should let the command through"
         # 0.3 s after the last valid scan the layer stops the robot, and no absurd scan revives it
         assert not moving(zeros + 0.3 + 0.05, room1)

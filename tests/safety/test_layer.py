@@ -14,7 +14,7 @@ from dompi.msgs import Scan, Track
 from dompi.safety import SafetyLayer, SafetyParams
 from dompi.safety import field as fld
 
-from safety_scenes import ANGLES, INC, N, scan_of_points, wall_scan  # noqa: F401
+from safety_scenes import INC, N, scan_of_points, wall_scan
 
 
 def layer(**changes) -> SafetyLayer:
