@@ -46,3 +46,28 @@ def test_a_goal_on_the_command_line_replaces_the_scenarios(tmp_path):
     assert s.goal == (4.0, -1.0, None, 0.25)
     s = Stack(args(run_dir=str(tmp_path), goal=[3.0, 0.0, 1.5]))
     assert s.goal[:3] == (3.0, 0.0, 1.5)
+
+
+class _Bus:
+    """Stands in for the node: the monitor only registers handlers with it."""
+
+    def watch_liveliness(self, service, on_change):
+        pass
+
+    def subscribe(self, topic, msg_type, handler, depth):
+        pass
+
+
+def test_the_status_line_shows_the_safety_layer_and_counts_its_interventions():
+    from dompi.launch.monitor import Monitor
+    from dompi.msgs import Safety
+
+    m = Monitor(_Bus(), ["planner"], (0.6, 0.5))
+    m.on_safety(Safety(action="clear", v_requested=0.8, v=0.8))
+    assert "safety clear" in m.status_line(1.0)
+    m.on_safety(Safety(action="approach", v_requested=0.8, v=0.41))
+    assert "safety approach 0.41/0.80 m/s" in m.status_line(2.0)
+    m.on_safety(Safety(action="stop", v_requested=0.8, v=0.0))     # still the same intervention
+    m.on_safety(Safety(action="clear", v_requested=0.8, v=0.8))
+    m.on_safety(Safety(action="no_scan", v_requested=0.5, v=0.0))
+    assert m.seen.safety_limits == 2
