@@ -21,9 +21,12 @@ class TrackerService:
         self.node = node
         self.tracker = Tracker(params)
         self.history = PoseHistory()
+        self._last_stamp = -float("inf")
+        self.old_scans = 0        # out of order or repeated stamps: dropped, never tracked backwards
         self._warm_up(params)
         node.subscribe("odom", Odometry, self.on_odom, depth=64)
         node.subscribe("scan", Scan, self.on_scan, depth=2)
+        node.add_counters("tracker", lambda: {"old_scans": self.old_scans})
 
     def _warm_up(self, params: TrackerParams) -> None:
         """Track a made-up walker for a few scans so the compiled kernels are ready before the
@@ -48,10 +51,16 @@ class TrackerService:
         self.history.add(msg.stamp, (msg.x, msg.y, msg.theta))
 
     def on_scan(self, scan: Scan) -> None:
+        if scan.stamp <= self._last_stamp:
+            self.old_scans += 1
+            self.node.warn_throttled("old-scan", f"scan dropped: stamp {scan.stamp:.3f} is not after "
+                                     f"the last one's {self._last_stamp:.3f} ({self.old_scans} so far)")
+            return
         pose = self.history.at(scan.stamp)
         if pose is None:
             self.node.warn_throttled("no-odom", "scan dropped: no odometry yet to place it")
             return
+        self._last_stamp = scan.stamp
         tracks = self.tracker.update(scan, pose, scan.stamp)
         self.node.publish("tracks", Tracks(stamp=scan.stamp, tracks=tracks))
 

@@ -110,8 +110,10 @@ def kinematic_base(odom_for_s: str = "1e9") -> None:
     node.spin()
 
 
-def walker_scans() -> None:
-    """A robot standing at the origin (odom at 50 Hz) watching a person walk by at 1 m/s."""
+def walker_scans(stale_every: str = "0") -> None:
+    """A robot standing at the origin (odom at 50 Hz) watching a person walk by at 1 m/s; with
+    ``stale_every`` N > 0, every Nth scan after one carries an older stamp (and every Nth + 1 the
+    previous one's again): out of order and duplicated, as a restarted or buffering lidar sends."""
     from dompi.msgs import Odometry, Scan
 
     node = Node("walker_scans")
@@ -130,7 +132,17 @@ def walker_scans() -> None:
         disc = b * b - (cx * cx + cy * cy - r * r)
         rng = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
         rng = np.where(rng > 0, rng, np.inf).astype(np.float32)
-        node.publish("scan", Scan(stamp=time.time(), ranges=rng))
+        k, every = state["n"] // 5, int(stale_every)
+        stamp = time.time()
+        if every and k > 1 and k % every == 0:
+            stamp = state["last"] - 0.05
+        elif every and k > 1 and k % every == 1:
+            stamp = state["last"]
+        else:
+            state["last"] = stamp
+        node.publish("scan", Scan(stamp=stamp, ranges=rng))
+        if every and k > 1 and k % every in (0, 1):
+            print(f"stale {k}", flush=True)
 
     node.timer(0.02, tick)
     node.spin()

@@ -36,3 +36,33 @@ def test_tracker_service_tracks_a_walking_person(spawn):
     finally:
         tracker.close()
         node.close()
+
+
+def test_out_of_order_and_repeated_scans_are_dropped_counted_and_tracking_goes_on(spawn):
+    from dompi.tools.stats import query_stats
+
+    got = []
+    node = Node("watch", load(), robot=spawn.robot, router=spawn.endpoint)
+    node.subscribe("tracks", Tracks, got.append, depth=64)
+    node.start()
+    tracker = Proc([sys.executable, "-m", "services.tracker"],
+                   bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "tracker")
+    try:
+        assert tracker.wait_for("warmed up", 60, stream="stderr"), tracker.stderr()
+        time.sleep(0.3)                                 # it subscribes right after
+        scans = spawn("walker_scans", "4")
+        deadline = time.monotonic() + 40
+        while time.monotonic() < deadline and scans.stdout().count("stale") < 8:
+            time.sleep(0.1)
+        stale = scans.stdout().count("stale")
+        assert stale >= 8, scans.stderr()
+        time.sleep(0.3)
+        stats = query_stats(node.session, spawn.robot, "tracker") or {}
+        assert stale - 2 <= stats.get("tracker", {}).get("old_scans", 0) <= stale + 2, stats
+        stamps = [m.stamp for m in got]
+        assert stamps == sorted(set(stamps)) and len(stamps) > 10     # every Tracks newer than the last
+        assert any(t.confirmed for m in got[-5:] for t in m.tracks), "tracking stopped"
+        assert "Traceback" not in tracker.stderr()
+    finally:
+        tracker.close()
+        node.close()
