@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 
+from .. import keys
 from ..errors import UserError
 
 EPILOG = """\
@@ -45,10 +47,51 @@ def _bus_options(p: argparse.ArgumentParser) -> None:
 
 
 def _number(text: str) -> float:
+    """A finite number: NaN and infinity are never a valid argument."""
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def _within(lo: float, hi: float, unit: str, lo_open: bool = False):
+    """A finite number in [lo, hi] (or (lo, hi]), for arguments that become message fields."""
+
+    def parse(text: str) -> float:
+        value = _number(text)
+        if value < lo or value > hi or (lo_open and value == lo):
+            raise argparse.ArgumentTypeError(
+                f"{text} is outside {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit}")
+        return value
+
+    return parse
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port number") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{value} is not a TCP port (0-65535; 0: any free one)")
+    return value
+
+
+def _topic(text: str) -> str:
+    """A topic as dompi names it (``scan``, ``base/state``); a leading '/' (the ROS habit) is fine."""
+    topic = text.strip().lstrip("/")
+    try:
+        keys.key(topic, keys.DEFAULT_ROBOT)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return topic
+
+
+_COORD = _within(-1e6, 1e6, "m")          # the bounds every pose field of a message has
+_HEADING = _within(-1e3, 1e3, "rad")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -73,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Decode and print each message on dompi/<robot>/TOPIC. Arrays "
                                    "are summarised unless --arrays is given. Bad payloads are "
                                    "reported and skipped.")
-    p.add_argument("topic", metavar="TOPIC", help="e.g. scan, odom, tracks, cmd_vel, base/state")
+    p.add_argument("topic", metavar="TOPIC", type=_topic,
+                   help="e.g. scan, odom, tracks, cmd_vel, base/state, safety")
     p.add_argument("--count", type=int, default=0, help="exit after this many messages")
     p.add_argument("--arrays", action="store_true", help="print arrays in full")
     _bus_options(p)
@@ -82,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("hz", help="measure the rate of a topic",
                        description="Print, once a second, the rate of TOPIC, the min/max/std of "
                                    "the period and the age of each message's stamp on arrival.")
-    p.add_argument("topic", metavar="TOPIC")
+    p.add_argument("topic", metavar="TOPIC", type=_topic)
     p.add_argument("--window", type=int, default=100, help="messages in the sliding window")
     p.add_argument("--duration", type=float, default=0.0, help="exit after this many seconds")
     p.add_argument("--json", help="write the last report to this file on exit")
@@ -93,12 +137,13 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Publish a Goal at (X, Y) metres in the odom frame, with an "
                                    "optional final heading THETA in radians. Waits for a "
                                    "subscriber; exits 1 if nobody listens.")
-    p.add_argument("x", type=_number, metavar="X")
-    p.add_argument("y", type=_number, metavar="Y")
-    p.add_argument("theta", type=_number, nargs="?", default=None, metavar="THETA")
-    p.add_argument("--tolerance", type=_number, default=0.25, help="position tolerance, m")
+    p.add_argument("x", type=_COORD, metavar="X")
+    p.add_argument("y", type=_COORD, metavar="Y")
+    p.add_argument("theta", type=_HEADING, nargs="?", default=None, metavar="THETA")
+    p.add_argument("--tolerance", type=_within(0.0, 100.0, "m", lo_open=True), default=0.25,
+                   help="position tolerance, m")
     p.add_argument("--frame", default="odom", help="frame of X, Y (default odom)")
-    p.add_argument("--wait", type=_number, default=3.0,
+    p.add_argument("--wait", type=_within(0.0, 3600.0, "s"), default=3.0,
                    help="seconds to wait for a subscriber")
     _bus_options(p)
     p.set_defaults(func=_call("..tools.goal"))
@@ -142,11 +187,11 @@ def build_parser() -> argparse.ArgumentParser:
     out = p.add_mutually_exclusive_group()
     out.add_argument("--rerun", metavar="FILE.rrd", help="record the run to a Rerun file")
     out.add_argument("--rerun-spawn", action="store_true", help="show the run in a Rerun viewer")
-    p.add_argument("--goal", nargs="+", type=_number, metavar="X Y [THETA]",
+    p.add_argument("--goal", nargs="+", type=_COORD, metavar="X Y [THETA]",
                    help="the goal in odom (metres, rad) instead of the scenario's; with --hardware, the only goal")
     p.add_argument("--until-goal", action="store_true", help="stop when the goal is reached")
     p.add_argument("--timeout", type=float, metavar="SEC", help="give up after this long")
-    p.add_argument("--port", type=int, help="router port (0: any free one; default zenoh.router's)")
+    p.add_argument("--port", type=_port, help="router port (0: any free one; default zenoh.router's)")
     p.add_argument("--robot", help="robot id (default: config)")
     p.add_argument("--run-dir", help="where logs, up.json and outcome.json go (default: a new temp dir)")
     p.add_argument("--json", metavar="FILE", help="write the outcome here too")
@@ -268,7 +313,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "up" and args.goal is not None and len(args.goal) not in (2, 3):
+        parser.error(f"argument --goal: expected X Y [THETA], got {len(args.goal)} numbers")
     try:
         return int(args.func(args) or 0)
     except UserError as exc:

@@ -101,3 +101,31 @@ def test_a_bad_number_is_an_argument_error(capsys):
         build_parser().parse_args(["goal", "one", "2"])
     assert done.value.code == 2
     assert "'one' is not a number" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["goal", "nan", "0"], "'nan' is not a finite number"),
+    (["goal", "inf", "0"], "'inf' is not a finite number"),
+    (["goal", "1e7", "0"], "1e7 is outside [-1e+06, 1e+06] m"),
+    (["goal", "1", "0", "--tolerance", "-1"], "argument --tolerance: -1 is outside (0, 100] m"),
+    (["goal", "1", "0", "--wait", "nan"], "argument --wait: 'nan' is not a finite number"),
+    (["up", "--sim", "--goal", "nan", "0"], "argument --goal: 'nan' is not a finite number"),
+    (["up", "--sim", "--goal", "1"], "argument --goal: expected X Y [THETA], got 1 numbers"),
+    (["up", "--port", "99999"], "argument --port: 99999 is not a TCP port"),
+    (["echo", "bad topic!"], "argument TOPIC: topic 'bad topic!' must be"),
+    (["hz", "odom//x"], "argument TOPIC: topic 'odom//x' must be"),
+])
+def test_a_bad_argument_is_one_line_and_exit_2_before_anything_starts(argv, word):
+    """Refused by the parser: nothing is started, no traceback, the argument named."""
+    proc = subprocess.run([sys.executable, "-m", "dompi", *argv], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert word in proc.stderr and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].startswith(("dompi", "usage"))
+    assert proc.stdout == ""
+
+
+def test_a_leading_slash_on_a_topic_is_the_ros_habit_and_is_accepted():
+    args = build_parser().parse_args(["echo", "/odom"])
+    assert args.topic == "odom"
+    assert build_parser().parse_args(["hz", "/base/state"]).topic == "base/state"
