@@ -12,6 +12,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+CONFIG_ERROR_EXIT = 2           # run_service's exit status for a configuration it refused: final
+
 _print_lock = threading.Lock()
 _status = {"line": ""}          # the live status line on a terminal, redrawn under each log line
 
@@ -50,6 +52,8 @@ class Child:
     next_start: float = 0.0
     backoff_s: float = 0.5
     last_exit: int | None = None
+    failed: bool = False            # exited with CONFIG_ERROR_EXIT: restarting cannot heal it
+    last_line: str = ""             # its last log line (what it said before exiting)
     _reader: threading.Thread | None = field(default=None, repr=False)
 
     def start(self) -> None:
@@ -70,6 +74,7 @@ class Child:
                 line = raw.decode("utf-8", "replace").rstrip("\n")
                 log.write(line + "\n")
                 log.flush()
+                self.last_line = line[len(own):] if line.startswith(own) else line
                 if self.echo:
                     say(f"{self.name:<11}| {line[len(own):] if line.startswith(own) else line}")
 
@@ -90,11 +95,17 @@ class Child:
             return None
         if self.last_exit is None:
             self.last_exit = self.proc.returncode
+            if self.last_exit == CONFIG_ERROR_EXIT:
+                self.failed = True
+                if self._reader is not None:
+                    self._reader.join(timeout=1.0)    # its last words are still in the pipe
+                return (f"{self.name} refused its configuration (exit {self.last_exit}): not "
+                        f"restarting — {self.last_line or 'see its log'}")
             if not self.restart:
                 return f"{self.name} exited with code {self.last_exit}"
             self.next_start = now + self.backoff_s
             return f"{self.name} exited with code {self.last_exit}; restarting in {self.backoff_s:g} s"
-        if self.restart and now >= self.next_start:
+        if self.restart and not self.failed and now >= self.next_start:
             self.backoff_s = min(self.backoff_s * 2.0, 10.0)
             self.last_exit = None
             self.restarts += 1

@@ -27,7 +27,7 @@ class Seen:
     base: BaseState | None = None
     safety: Safety | None = None
     safety_at: float = 0.0
-    safety_limits: int = 0      # times the layer went from passing to limiting
+    safety_limits: int = 0      # times the layer went from passing to limiting (not the start's no_scan)
     collided: bool = False
     min_gap_m: float = math.inf
     nearest_m: float = math.inf
@@ -73,7 +73,7 @@ class Monitor:
     def on_safety(self, m: Safety) -> None:
         s = self.seen
         limiting = m.action in ("approach", "stop", "no_scan")
-        if limiting and (s.safety is None or s.safety.action not in ("approach", "stop", "no_scan")):
+        if limiting and s.safety is not None and s.safety.action not in ("approach", "stop", "no_scan"):
             s.safety_limits += 1
         s.safety, s.safety_at = m, time.monotonic()
 

@@ -192,6 +192,10 @@ def run(args) -> int:
             time.sleep(0.05)
             now = time.monotonic()
             stack.supervise(False)
+            failed = [c for c in stack.children.values() if c.failed]
+            if failed:
+                reason = f"{failed[0].name} cannot start: {failed[0].last_line or 'its configuration was refused'}"
+                break
             s = monitor.seen
             if stack.goal and reached_at is None:
                 if monitor.ready_for_goal() and now - last_goal_send > 1.0:

@@ -129,3 +129,20 @@ def test_a_leading_slash_on_a_topic_is_the_ros_habit_and_is_accepted():
     args = build_parser().parse_args(["echo", "/odom"])
     assert args.topic == "odom"
     assert build_parser().parse_args(["hz", "/base/state"]).topic == "base/state"
+
+
+def test_dompi_up_stops_at_once_when_a_service_refuses_its_configuration(tmp_path):
+    """A service that exits 2 (its configuration refused) is not restarted: restarting cannot
+    heal it. dompi up stops everything, names the service and the key, and exits non-zero."""
+    env = dict(bus_env("tcp/127.0.0.1:1", "cfgerr"), DOMPI__PLANNER__OPTIMIZER__TEMPERATURE="abc")
+    env.pop("DOMPI_ROUTER")
+    proc = subprocess.run([sys.executable, "-m", "dompi", "up", "--sim", "--port", "0", "--quiet",
+                           "--run-dir", str(tmp_path / "run")],
+                          capture_output=True, text=True, timeout=150, env=env)
+    assert proc.returncode == 1, proc.stdout[-2000:]
+    out = proc.stdout
+    assert "planner refused its configuration (exit 2): not restarting" in out
+    assert "planner.optimizer.temperature must be a number (got 'abc')" in out
+    assert "planner restarted" not in out and "Traceback" not in out + proc.stderr
+    outcome = json.loads((tmp_path / "run" / "outcome.json").read_text())
+    assert not outcome["success"] and outcome["reason"].startswith("planner cannot start")
