@@ -160,13 +160,17 @@ class Node:
             raise RuntimeError(f"node {self.name} is not connected")
         return self._session
 
-    def open(self) -> bool:
-        """Connect, retrying while the router is unreachable; False if stopped before connecting."""
+    def open(self, within_s: float | None = None) -> bool:
+        """Connect, retrying while the router is unreachable; False if stopped before connecting,
+        or (for tools) if nothing answered ``within_s`` seconds."""
         if self._session is not None:
             return True
         retry_s = self.config.zenoh.connect_retry_s
+        give_up = None if within_s is None else time.monotonic() + within_s
         attempts = 0
         while not self._stopping:
+            if give_up is not None and attempts and time.monotonic() >= give_up:
+                return False
             try:
                 session = zenoh.open(self.zenoh_config())
                 break
@@ -177,6 +181,9 @@ class Node:
                     reason = "no answer" + (
                         f" within {self.config.zenoh.connect_timeout_s:g} s"
                         if "Timeout" in reason else "")
+                if give_up is not None:       # a tool says it once, when it gives up
+                    self._sleep(min(retry_s, max(0.0, give_up - time.monotonic())))
+                    continue
                 self._throttle.warning(
                     "connect",
                     f"cannot reach the zenoh router at {self.router} ({reason}); "

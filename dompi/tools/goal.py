@@ -13,7 +13,12 @@ def run(args) -> int:
     goal = Goal(x=args.x, y=args.y, theta=args.theta, tolerance=args.tolerance,
                 frame_id=args.frame)
     goal.encode()  # check the values before touching the network
-    with Node("goal", robot=args.robot, router=args.router) as node:
+    node = Node("goal", robot=args.robot, router=args.router)
+    if not node.open(within_s=args.wait):
+        print(f"dompi goal: no zenoh router answers at {node.router} (waited {args.wait:g} s)",
+              file=sys.stderr)
+        return 2
+    with node:
         pub = node.publisher("goal")
         deadline = time.monotonic() + args.wait
         while not pub.matching_status.matching and time.monotonic() < deadline:

@@ -20,7 +20,12 @@ def query_stats(session: zenoh.Session, robot: str, service: str, timeout_s: flo
 
 
 def run(args) -> int:
-    with Node("stats", robot=args.robot, router=args.router) as node:
+    node = Node("stats", robot=args.robot, router=args.router)
+    if not node.open(within_s=args.timeout):
+        print(f"dompi stats: no zenoh router answers at {node.router} (waited {args.timeout:g} s)",
+              file=sys.stderr)
+        return 2
+    with node:
         stats = query_stats(node.session, node.robot, args.service, args.timeout)
     if stats is None:
         print(f"dompi stats: no answer from {args.service} on robot {node.robot}", file=sys.stderr)

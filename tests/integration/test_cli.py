@@ -146,3 +146,16 @@ def test_dompi_up_stops_at_once_when_a_service_refuses_its_configuration(tmp_pat
     assert "planner restarted" not in out and "Traceback" not in out + proc.stderr
     outcome = json.loads((tmp_path / "run" / "outcome.json").read_text())
     assert not outcome["success"] and outcome["reason"].startswith("planner cannot start")
+
+
+@pytest.mark.parametrize("argv", [["goal", "1", "0", "--wait", "1"], ["stats", "planner", "--timeout", "1"]])
+def test_tools_give_up_in_their_wait_when_no_router_answers(argv):
+    from dompi.router import free_port
+
+    nobody = f"tcp/127.0.0.1:{free_port()}"       # nothing listens there
+    proc = subprocess.run([sys.executable, "-m", "dompi", *argv, "--router", nobody],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert lines[-1] == f"dompi {argv[0]}: no zenoh router answers at {nobody} (waited 1 s)"
+    assert "Traceback" not in proc.stderr
