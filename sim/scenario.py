@@ -8,6 +8,7 @@ field: ``crossing_fast.yaml: pedestrians[1].speed_mps: must be a number or {unif
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -67,7 +68,8 @@ class _Fields:
         self.used.add(key)
         if key not in self.data:
             if default is ...:
-                self.fail(key, "is required")
+                close = difflib.get_close_matches(key, [str(k) for k in self.data], n=1)
+                self.fail(key, "is required" + (f" (is {close[0]!r} a misspelling of it?)" if close else ""))
             return default
         return self.data[key]
 
@@ -96,6 +98,8 @@ class _Fields:
 
 def _number(value, where: str, source: str, lo=-math.inf, hi=math.inf) -> Draw:
     def check(x: float) -> float:
+        if not math.isfinite(x):
+            raise ScenarioError(f"{source}: {where}: must be a finite number (got {x})")
         if not lo <= x <= hi:
             raise ScenarioError(f"{source}: {where}: must be in [{lo}, {hi}] (got {x})")
         return x
@@ -232,11 +236,16 @@ def parse(data: Any, source: str, default_name: str = "scenario") -> Scenario:
                                         walk_s=walk_stop[0], stop_s=walk_stop[1], jitter_mps=jt(rng)))
         start3 = (s[0], s[1], s[2] if len(s) == 3 else 0.0)
         goal3 = (g[0], g[1], g[2] if len(g) == 3 else None)
+        for field_name, (x, y) in (("robot.start", start3[:2]), ("robot.goal", goal3[:2])):
+            if not (bx[0] <= x <= bx[2] and bx[1] <= y <= bx[3]):
+                raise ScenarioError(f"{source}: {field_name}: ({x:g}, {y:g}) is outside the world "
+                                    f"(world.bounds {[round(b, 3) for b in bx]})")
         path_pts = [start3[:2]] + rt + [goal3[:2]]
         return dict(timeout_s=timeout(rng), start=start3, goal=goal3, goal_tolerance_m=tol,
                     route=densify(np.array(path_pts, dtype=np.float64)),
                     static=StaticWorld(static_boxes, static_circles, tuple(bx)), pedestrians=specs)
 
+    build(np.random.default_rng(0))   # one draw now: a start or goal outside the world fails at load
     return Scenario(name=name, description=description, source=source, _build=build)
 
 

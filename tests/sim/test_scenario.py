@@ -57,11 +57,24 @@ def test_same_seed_same_episode_and_runs_differ():
     (["robot", "goal"], None, "robot.goal: must be a list of 2 or 3 numbers"),
     (["pedestrians", 0, "waypoints"], [[1, 1]], "pedestrians[0].heading_rad: give exactly one of"),
     (["world"], {"walls": [{"from": [0, 0]}]}, "world.walls[0].to: is required"),
+    (["robot", "goal"], [float("inf"), 0], "robot.goal[0]: must be a finite number (got inf)"),
+    (["robot", "goal"], [50.0, 0.0], "robot.goal: (50, 0) is outside the world"),
+    (["robot", "start"], [0.0, float("nan")], "robot.start[1]: must be a finite number"),
+    (["pedestrians", 0, "speed_mps"], {"uniform": [1.0, float("inf")]},
+     "pedestrians[0].speed_mps: must be a finite number"),
 ])
 def test_errors_name_the_field(path, value, message):
     with pytest.raises(ScenarioError) as err:
         parse(with_change(path, value), "x.yaml")
     assert message in str(err.value)
+
+
+def test_a_misspelt_required_field_is_named_as_the_likely_misspelling():
+    data = with_change(["pedestrians", 0, "sped_mps"], 1.0)
+    del data["pedestrians"][0]["speed_mps"]
+    with pytest.raises(ScenarioError) as err:
+        parse(data, "x.yaml")
+    assert "pedestrians[0].speed_mps: is required (is 'sped_mps' a misspelling of it?)" in str(err.value)
 
 
 def test_unknown_scenario_lists_the_known_ones():
