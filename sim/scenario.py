@@ -236,7 +236,9 @@ def parse(data: Any, source: str, default_name: str = "scenario") -> Scenario:
                                         walk_s=walk_stop[0], stop_s=walk_stop[1], jitter_mps=jt(rng)))
         start3 = (s[0], s[1], s[2] if len(s) == 3 else 0.0)
         goal3 = (g[0], g[1], g[2] if len(g) == 3 else None)
-        for field_name, (x, y) in (("robot.start", start3[:2]), ("robot.goal", goal3[:2])):
+        places = [("robot.start", start3[:2]), ("robot.goal", goal3[:2])]
+        places += [(f"pedestrians[{i}].start", tuple(sp.waypoints[0])) for i, sp in enumerate(specs)]
+        for field_name, (x, y) in places:
             if not (bx[0] <= x <= bx[2] and bx[1] <= y <= bx[3]):
                 raise ScenarioError(f"{source}: {field_name}: ({x:g}, {y:g}) is outside the world "
                                     f"(world.bounds {[round(b, 3) for b in bx]})")

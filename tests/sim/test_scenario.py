@@ -60,6 +60,7 @@ def test_same_seed_same_episode_and_runs_differ():
     (["robot", "goal"], [float("inf"), 0], "robot.goal[0]: must be a finite number (got inf)"),
     (["robot", "goal"], [50.0, 0.0], "robot.goal: (50, 0) is outside the world"),
     (["robot", "start"], [0.0, float("nan")], "robot.start[1]: must be a finite number"),
+    (["pedestrians", 0, "start"], [0.0, 40.0], "pedestrians[0].start: (0, 40) is outside the world"),
     (["pedestrians", 0, "speed_mps"], {"uniform": [1.0, float("inf")]},
      "pedestrians[0].speed_mps: must be a finite number"),
 ])
