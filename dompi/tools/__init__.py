@@ -1,1 +1,17 @@
 """Command-line tools over the bus (``dompi echo``, ``hz``, ``goal``, ``stats``)."""
+
+
+def connect(tool: str, args, wait_s: float):
+    """A node for a command-line tool, connected within ``wait_s``; None (and one line on
+    stderr) when no router answers by then."""
+    import sys
+
+    from ..node import Node
+
+    node = Node(tool, robot=args.robot, router=args.router)
+    if node.open(within_s=wait_s):
+        return node
+    print(f"dompi {tool}: no zenoh router answers at {node.router} (waited {wait_s:g} s)",
+          file=sys.stderr)
+    return None
+

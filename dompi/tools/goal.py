@@ -6,17 +6,15 @@ import sys
 import time
 
 from ..msgs import Goal
-from ..node import Node
+from . import connect
 
 
 def run(args) -> int:
     goal = Goal(x=args.x, y=args.y, theta=args.theta, tolerance=args.tolerance,
                 frame_id=args.frame)
     goal.encode()  # check the values before touching the network
-    node = Node("goal", robot=args.robot, router=args.router)
-    if not node.open(within_s=args.wait):
-        print(f"dompi goal: no zenoh router answers at {node.router} (waited {args.wait:g} s)",
-              file=sys.stderr)
+    node = connect("goal", args, args.wait)
+    if node is None:
         return 2
     with node:
         pub = node.publisher("goal")

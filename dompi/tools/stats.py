@@ -8,7 +8,7 @@ import sys
 import zenoh
 
 from .. import keys
-from ..node import Node
+from . import connect
 
 
 def query_stats(session: zenoh.Session, robot: str, service: str, timeout_s: float = 2.0):
@@ -20,10 +20,8 @@ def query_stats(session: zenoh.Session, robot: str, service: str, timeout_s: flo
 
 
 def run(args) -> int:
-    node = Node("stats", robot=args.robot, router=args.router)
-    if not node.open(within_s=args.timeout):
-        print(f"dompi stats: no zenoh router answers at {node.router} (waited {args.timeout:g} s)",
-              file=sys.stderr)
+    node = connect("stats", args, args.timeout)
+    if node is None:
         return 2
     with node:
         stats = query_stats(node.session, node.robot, args.service, args.timeout)
