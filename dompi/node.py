@@ -326,7 +326,9 @@ class Node:
                 wait = min(wait, t.next_due - now)
         try:
             self._drain(self._wake.get(timeout=max(wait, 0.0)) if wait > 0 else self._wake.get_nowait())
-            while True:  # everything else that is already waiting, without sleeping again
+            # everything else that is already waiting, without sleeping again; a stop request
+            # is honoured between two messages (a busy subscription must not hold it off)
+            while not self._stopping:
                 self._drain(self._wake.get_nowait())
         except queue.Empty:
             pass
@@ -368,7 +370,7 @@ class Node:
                 self._throttle.warning("posted", f"posted call failed: {type(exc).__name__}: {exc}",
                                        exc_info=True)
             return
-        while sub is not None and sub.queue:
+        while sub is not None and sub.queue and not self._stopping:
             try:
                 payload, self.arrival_time = sub.queue.popleft()
             except IndexError:
