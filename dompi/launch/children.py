@@ -76,7 +76,7 @@ class Child:
                 log.flush()
                 self.last_line = line[len(own):] if line.startswith(own) else line
                 if self.echo:
-                    say(f"{self.name:<11}| {line[len(own):] if line.startswith(own) else line}")
+                    say(f"{self.name:<11}| {self.last_line}")
 
     @property
     def pid(self) -> int | None:

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import rect_circle_distance
-from ..msgs import BaseState, CmdVel, Goal, LocalPlan, Odometry, Safety, SimTruth
+from ..msgs import SAFETY_LIMITING, BaseState, CmdVel, Goal, LocalPlan, Odometry, Safety, SimTruth
 from ..node import Node
 
 
@@ -72,8 +72,7 @@ class Monitor:
 
     def on_safety(self, m: Safety) -> None:
         s = self.seen
-        limiting = m.action in ("approach", "stop", "no_scan")
-        if limiting and s.safety is not None and s.safety.action not in ("approach", "stop", "no_scan"):
+        if m.action in SAFETY_LIMITING and s.safety is not None and s.safety.action not in SAFETY_LIMITING:
             s.safety_limits += 1
         s.safety, s.safety_at = m, time.monotonic()
 

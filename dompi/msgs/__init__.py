@@ -12,6 +12,7 @@ from .messages import (
     Odometry,
     Path,
     SAFETY_ACTIONS,
+    SAFETY_LIMITING,
     Safety,
     Scan,
     SimTruth,
@@ -22,5 +23,5 @@ from .messages import (
 __all__ = [
     "SCHEMA_VERSION", "DecodeError", "EncodeError", "Message", "Record", "decode_any",
     "ALL_MESSAGES", "CAN_LINK_STATES", "CONTROL_MODES", "BaseState", "CmdVel", "Goal",
-    "LocalPlan", "Odometry", "Path", "SAFETY_ACTIONS", "Safety", "Scan", "SimTruth", "Track", "Tracks",
+    "LocalPlan", "Odometry", "Path", "SAFETY_ACTIONS", "SAFETY_LIMITING", "Safety", "Scan", "SimTruth", "Track", "Tracks",
 ]

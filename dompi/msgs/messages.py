@@ -223,6 +223,7 @@ class SimTruth(Message):
 
 
 SAFETY_ACTIONS = ("clear", "slowdown", "approach", "stop", "no_scan", "off")
+SAFETY_LIMITING = ("approach", "stop", "no_scan")   # the actions that hold the robot below its request
 
 
 @message

@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from ..msgs import SAFETY_ACTIONS, SAFETY_LIMITING
+
 from . import field as fld
 from .params import SafetyParams
 
-ACTIONS = ("clear", "slowdown", "approach", "stop", "no_scan", "off")
-LIMITING = ("approach", "stop", "no_scan")   # these ask the chassis for its quick-stop ramp
+ACTIONS, LIMITING = SAFETY_ACTIONS, SAFETY_LIMITING
 
 
 @dataclass
@@ -96,7 +97,6 @@ class SafetyLayer:
         self._scan_pose = None
         self._tracks = np.zeros((0, 6))        # x, y, vx, vy, radius, radius growth (m/s), fixed frame
         self._tracks_stamp = -math.inf
-        self.last: Decision | None = None
 
     # ------------------------------------------------------------------ inputs
 
@@ -176,7 +176,6 @@ class SafetyLayer:
         d.velocity = (float(velocity[0]), float(velocity[1]))
         self.counters.checks += 1
         setattr(self.counters, d.action, getattr(self.counters, d.action) + 1)
-        self.last = d
         return d
 
     def _limit(self, v, w, now, pose, velocity) -> Decision:

@@ -89,10 +89,14 @@ class BaseBridge:
         if self.safety is None:
             return v, w, stale, stale
         o = self.odometry
-        pose = (o.x, o.y, o.theta) if len(self.poses.stamps) else None
         d = self.decision = self.safety.limit(v, w, time.time() if wall is None else wall,
-                                              pose=pose, velocity=(o.v, o.w))
+                                              pose=self.pose(), velocity=(o.v, o.w))
         return d.v, d.w, d.quick_stop or stale, stale
+
+    def pose(self) -> tuple | None:
+        """The odometry pose, once there is any (the frame scans are placed in)."""
+        o = self.odometry
+        return (o.x, o.y, o.theta) if len(self.poses.stamps) else None
 
     def _pack(self, v: float, w: float, quick_stop: bool) -> can.Message:
         frame = self.protocol.motion_command(v, w, self._counter, quick_stop=quick_stop)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dompi.msgs import CmdVel, Safety, Scan, Tracks
+from dompi.msgs import SAFETY_LIMITING, CmdVel, Safety, Scan, Tracks
 from dompi.node import Node, run_service
 from dompi.safety import SafetyLayer, SafetyParams
 
@@ -96,12 +96,12 @@ class BaseBridgeService:
         if d is None or (d.action == self._last_action and now < self._next_safety):
             return
         if d.action != self._last_action:
-            if d.action in ("stop", "no_scan", "approach") or self._last_action in ("stop", "no_scan"):
+            if d.limited or self._last_action in SAFETY_LIMITING:
                 self.node.log.info("safety: %s%s", d.action, f" ({d.reason})" if d.reason else "")
             self._last_action = d.action
         self._next_safety = now + 1.0 / self.p.state_rate_hz
         v, w = d.requested
-        triggers = self.safety.triggers(v, w) if d.action != "clear" else np.zeros((0, 2))
+        triggers = self.safety.triggers(v, w, self.bridge.pose()) if d.action != "clear" else np.zeros((0, 2))
         age = time.time() - self.safety.scan_stamp
         self.node.publish("safety", Safety(
             action=d.action, reason=d.reason[:250], v_requested=v, w_requested=w, v=d.v, w=d.w,

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dompi.msgs import SAFETY_LIMITING
+
 from ..scenario import load as load_scenario
 from .episode import EpisodeConfig, load_config, run_episode, stream
 from .registry import make_planner, make_tracks
@@ -155,7 +157,7 @@ def aggregate(episodes: list[dict]) -> list[dict]:
             "active_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "active"),
             "passive_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "passive"),
             "static_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "static"),
-            "safety_limited_pct": _safety_share(eps, ("approach", "stop", "no_scan")),
+            "safety_limited_pct": _safety_share(eps, SAFETY_LIMITING),
             "safety_slowdown_pct": _safety_share(eps, ("slowdown",)),
             "safety_interventions_mean": _mean((e.get("safety") or {}).get("interventions")
                                                for e in eps if e.get("safety")),
