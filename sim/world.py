@@ -61,6 +61,7 @@ class StaticWorld:
         self.segments = (np.array([[c[i], c[(i + 1) % 4]] for c in corners for i in range(4)])
                          .reshape(-1, 2, 2))
         self.circle_array = np.array([[c.cx, c.cy, c.radius] for c in self.circles]).reshape(-1, 3)
+        self.box_edges = [np.array([[c[i], c[(i + 1) % 4]] for i in range(4)]) for c in corners]
 
     @functools.lru_cache(maxsize=4)
     def occupancy_grid(self, resolution: float = 0.05) -> OccupancyGrid:
@@ -145,8 +146,10 @@ class World:
 
     def step(self, v_cmd: float, w_cmd: float, dt: float, ped_rng: np.random.Generator,
              quick_stop: bool = False) -> None:
+        r, fp = self.robot, self.footprint
+        body = (r.x, r.y, r.theta, r.v, fp.half_length, fp.half_width)  # before it moves: both see t
         self.robot.step(v_cmd, w_cmd, dt, quick_stop)
-        self.crowd.step(self.t, dt, ped_rng)
+        self.crowd.step(self.t, dt, ped_rng, body, self.static.box_edges)
         self.t += dt
         self.ped_gaps = self.pedestrian_gaps()
         self.static_clearance = self.static.clearance(*self.robot.pose, self.footprint)
