@@ -44,6 +44,7 @@ class Episode:
     route: np.ndarray
     static: StaticWorld
     pedestrians: list[PedestrianSpec] = field(default_factory=list)
+    meta: dict = field(default_factory=dict)   # what generated it (an encounter's family, layout)
 
 
 class _Fields:

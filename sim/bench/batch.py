@@ -25,9 +25,19 @@ from .episode import EpisodeConfig, load_config, run_episode, stream
 from .registry import make_planner, make_tracks
 
 
-@functools.lru_cache(maxsize=32)
+@functools.lru_cache(maxsize=64)
 def _scenario(name_or_path: str):
+    """A scenario file by name or path, or an encounter family (``encounter:NAME[+reactive]``)."""
+    from ..encounters import PREFIX, from_key
+
+    if name_or_path.startswith(PREFIX):
+        return from_key(name_or_path)
     return load_scenario(name_or_path)
+
+
+def scenario_episode(name_or_path: str, seed: int, run: int):
+    """Episode ``run`` of a scenario or family under the batch seed: the same for every planner."""
+    return _scenario(name_or_path).episode(seed, stream(seed, run, "scenario"))
 
 
 @functools.lru_cache(maxsize=1)
@@ -46,8 +56,7 @@ def _safety_params():
 def run_one(task: tuple) -> dict:
     """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory, safety)."""
     scenario_name, planner_name, run, seed, tracks, keep, safety = task
-    sc = _scenario(scenario_name)
-    episode = sc.episode(seed, stream(seed, run, "scenario"))
+    episode = scenario_episode(scenario_name, seed, run)
     planner = None
     try:
         planner = make_planner(planner_name)
@@ -61,7 +70,8 @@ def run_one(task: tuple) -> dict:
     finally:
         if planner is not None and hasattr(planner, "close"):
             planner.close()
-    result.update(planner=planner_name, run=run, tracks=tracks, safety_layer=safety)
+    result.update(planner=planner_name, run=run, tracks=tracks, safety_layer=safety,
+                  source=scenario_name, meta=episode.meta)
     if not keep:
         result["trajectory"] = result["pedestrian_tracks"] = None
     return result
@@ -69,22 +79,24 @@ def run_one(task: tuple) -> dict:
 
 def _error_record(scenario, planner, run, seed, tracks, exc, trace, safety) -> dict:
     return {"scenario": scenario, "planner": planner, "run": run, "seed": seed, "tracks": tracks,
-            "safety_layer": safety,
+            "safety_layer": safety, "source": scenario, "meta": {},
             "outcome": "error", "error": f"{type(exc).__name__}: {exc}", "traceback": trace,
             "success": False, "collision": False, "collided_with": None, "time_to_goal_s": None,
             "collision_kind": None, "contact_speed_mps": None, "safety": None,
             "sim_time_s": 0.0, "steps": 0, "path_length_m": 0.0, "ate_m": None,
             "min_ped_gap_m": None, "min_ped_center_m": None, "min_static_clearance_m": None,
-            "first_sight_s": None, "response_time_s": None, "trajectory": None,
+            "first_sight_s": None, "response_time_s": None, "trajectory": None, "frozen_s": 0.0,
             "pedestrian_tracks": None, "planner_step_ms": np.zeros(0, np.float32),
             "timing": {"planner_ms_mean": 0.0, "planner_ms_p99": 0.0, "wall_s": 0.0,
                        "harness_fraction": None}}
 
 
 def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
-              tracks: str = "truth", progress: bool = True, safety: bool = False) -> list[dict]:
-    """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots).
-    ``safety`` puts the safety layer (config ``safety``) between each planner and the robot."""
+              tracks: str = "truth", progress: bool = True, safety: bool = False,
+              keep_all: bool = False) -> list[dict]:
+    """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots), or
+    for every run with ``keep_all``. ``safety`` puts the safety layer (config ``safety``)
+    between each planner and the robot."""
     _config()  # fail on a bad parameter, file or name before starting any worker
     if safety:
         _safety_params()
@@ -93,7 +105,7 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
     for p in planners:
         make_planner(p)
     make_tracks(tracks)
-    tasks = [(s, p, r, seed, tracks, r == 0, safety)
+    tasks = [(s, p, r, seed, tracks, keep_all or r == 0, safety)
              for s in scenarios for p in planners for r in range(runs)]
     results: dict[tuple, dict] = {}
     bar = _progress(len(tasks), progress)

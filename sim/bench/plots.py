@@ -11,8 +11,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Circle as CirclePatch  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from ..scenario import load as load_scenario  # noqa: E402
-from .episode import stream  # noqa: E402
+from .batch import scenario_episode  # noqa: E402
 
 PANELS = [
     ("collision_pct", "collision rate (%)"),
@@ -62,8 +61,20 @@ def _draw_world(ax, episode) -> None:
     ax.plot(*episode.goal[:2], "k*", ms=10)
 
 
-def plot_trajectories(episodes: list[dict], path: str) -> None:
-    """One panel per scenario: its world, and the run-0 trajectory of every planner."""
+def _draw_body(ax, state, people, length=0.6, width=0.5) -> None:
+    """The robot's footprint at ``state`` (t, x, y, θ, …) and the people at that moment."""
+    from dompi.geometry import rect_corners
+
+    ax.add_patch(Polygon(rect_corners(state[1], state[2], state[3], length / 2, width / 2),
+                         closed=True, fill=False, color="tab:blue", lw=1.2))
+    for p in people:
+        ax.add_patch(CirclePatch(p[:2], p[4], fill=False, color="tab:orange", lw=1.2))
+    ax.text(state[1], state[2] + 0.45, f"closest, t = {state[0]:.1f} s", fontsize=7)
+
+
+def plot_trajectories(episodes: list[dict], path: str, title: str | None = None) -> None:
+    """One panel per scenario: its world, and the given run's trajectory of every planner (the
+    robot's body drawn where it came closest to a person)."""
     scenarios = list(dict.fromkeys(e["scenario"] for e in episodes))
     fig, axes = plt.subplots(len(scenarios), 1, figsize=(10, 4 * len(scenarios)), squeeze=False)
     for ax, name in zip(axes[:, 0], scenarios):
@@ -71,12 +82,16 @@ def plot_trajectories(episodes: list[dict], path: str) -> None:
         if not runs:
             continue
         first = runs[0]
-        episode = load_scenario(name).episode(first["seed"], stream(first["seed"], 0, "scenario"))
+        episode = scenario_episode(first["source"], first["seed"], first["run"])
         _draw_world(ax, episode)
+        peds = first["pedestrian_tracks"]
         for e in runs:
             traj = e["trajectory"]
             ax.plot(traj[:, 1], traj[:, 2], lw=1.5, label=f"{e['planner']} ({e['outcome']})")
-        peds = first["pedestrian_tracks"]
+            if peds is not None and peds.size and len(peds) == len(traj):
+                k = int(np.argmin(np.hypot(peds[:, :, 0] - traj[:, None, 1],
+                                           peds[:, :, 1] - traj[:, None, 2]).min(1)))
+                _draw_body(ax, traj[k], peds[k])
         if peds is not None and peds.size:
             for i in range(peds.shape[1]):
                 ax.plot(peds[:, i, 0], peds[:, i, 1], ":", color="tab:red", lw=1)
@@ -85,7 +100,7 @@ def plot_trajectories(episodes: list[dict], path: str) -> None:
         ax.set_xlim(xmin, xmax)
         ax.set_ylim(ymin, ymax)
         ax.set_aspect("equal")
-        ax.set_title(f"{name}, run 0 (dotted red: pedestrians)", fontsize=10)
+        ax.set_title(title or f"{name}, run {first['run']} (dotted red: pedestrians)", fontsize=10)
         ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
