@@ -10,6 +10,9 @@
 - safety: with the safety layer on, the share of control steps it passed (clear), capped
   (slowdown), scaled (approach) or stopped (stop, no_scan), and the number of times it went from
   clear to limiting (how often it intervened).
+- frozen_s: time the robot stood still (|v| < 0.05 m/s, |ω| < 0.1 rad/s) in stops longer than
+  2 s, counted after those 2 s, while a passage it fits through was open (passage.py); the
+  freezing robot. Checked every 0.25 s of such a stop.
 - time_to_goal_s: sim time at success (None otherwise).
 - path_length_m: distance the robot centre travelled.
 - ate_m: mean over control steps of the distance from the robot centre to the reference path
@@ -31,6 +34,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..scenario import Episode
+from .passage import PassageCheck
+
+STILL_MPS, STILL_RPS = 0.05, 0.1   # slower than this the robot stands
+FROZEN_AFTER_S = 2.0               # a stop longer than this may be freezing
+FROZEN_CHECK_S = 0.25
 
 
 def polyline_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
@@ -63,6 +71,26 @@ class Recorder:
         self.min_center = np.inf
         self.min_static = np.inf
         self.peds: list[np.ndarray] = []
+        self.frozen_s = 0.0
+        self._still_since = None
+        self._next_check = 0.0
+        self._passage: PassageCheck | None = None
+
+    def _frozen(self, world) -> None:
+        r = world.robot
+        if abs(r.v) >= STILL_MPS or abs(r.w) >= STILL_RPS:
+            self._still_since = None
+            return
+        if self._still_since is None:
+            self._still_since, self._next_check = world.t, world.t + FROZEN_AFTER_S
+        if world.t + 1e-9 < self._next_check or not len(world.crowd):
+            return
+        self._next_check = world.t + FROZEN_CHECK_S
+        if self._passage is None:
+            self._passage = PassageCheck(self.episode.static, world.footprint.half_width)
+        people = np.column_stack([world.crowd.pos, world.crowd.radius])
+        if self._passage.open((r.x, r.y), self.episode.goal[:2], people):
+            self.frozen_s += FROZEN_CHECK_S
 
     def step(self, world, cmd, decision=None) -> None:
         if decision is not None:
@@ -71,6 +99,7 @@ class Recorder:
                 self.interventions += 1
             self._limiting = decision.limited
         r = world.robot
+        self._frozen(world)
         self.states.append((world.t, r.x, r.y, r.theta, r.v, r.w, cmd.v, cmd.w))
         if self.record_pedestrians:
             self.peds.append(world.crowd.as_array().copy())
@@ -98,6 +127,7 @@ class Recorder:
             "collision_kind": collision_kind(world) if outcome == "collision" else None,
             "contact_speed_mps": world.contact_speed if outcome == "collision" else None,
             "safety": self._safety_summary(len(s)),
+            "frozen_s": round(self.frozen_s, 3),
             "time_to_goal_s": round(world.t, 6) if outcome == "success" else None,
             "sim_time_s": round(world.t, 6),
             "steps": len(s),
