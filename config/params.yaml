@@ -64,6 +64,7 @@ planner:
     v_std_mps: 0.2
     w_std_rps: 0.4
     collision_cost: 100000.0      # C_collision
+    escape_samples: false         # beyond the paper: stopping, backing off and side-steps among the samples
   path_align: {enabled: true, weight: 3.0, offset_from_furthest: 20, trajectory_point_step: 4}
   path_follow: {enabled: true, weight: 5.0, offset_from_furthest: 6}
   path_angle: {enabled: true, weight: 4.0, offset_from_furthest: 4, max_angle_to_furthest_rad: 0.785}
@@ -89,6 +90,15 @@ planner:
     max_growth_m: 0.5
     safety_band_m: 0.0            # extension: soft cost within this band beyond R (0 = off)
     soft_weight: 20.0
+    collision_until_end: false    # beyond the paper: a contact costs the steps left, not the steps inside
+    contact_speed_steps: 0.0      # ... and this many steps more per m/s of closing speed at contact
+    speed_scaled: false           # beyond the paper: growth over the rollout's stopping time only,
+    reaction_s: 0.3               #   reaction_s + v / stop_decel_mps2; the band shrinks with speed
+    stop_decel_mps2: 1.5
+    band_full_speed_mps: 0.8      #   to band_min_fraction of itself at rest
+    band_min_fraction: 0.25
+    standing_speed_mps: 0.2       #   a slower track stands: standing_padding_m, no velocity growth
+    standing_padding_m: 0.05
   costmap:
     size_m: 8.0                   # rolling window, 160 × 160 cells at 0.05 m
     resolution_m: 0.05
@@ -99,6 +109,19 @@ planner:
     moving_speed_mps: 0.2
     track_clear_margin_m: 0.15
   path: {window_points: 100, spacing_m: 0.05}
+  lane:                           # beyond the paper (lane.py): which side of people the path runs
+    enabled: false
+    lookahead_m: 6.0
+    max_offset_m: 3.0
+    step_m: 0.1
+    max_slope: 1.0                # sideways m per m along the path
+    plan_speed_mps: 0.6           # the robot is at each point of the path then,
+    time_window_s: 1.0            # give or take this
+    moving_speed_mps: 0.2
+    moving_clearance_m: 0.5       # body edge to a walking person's edge
+    standing_clearance_m: 0.15
+    static_clearance_m: 0.10
+    switch_cost: 0.5
   footprint: {length_m: 0.60, width_m: 0.50}
   dwa:                            # baseline, tuned on `static`, then frozen
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
@@ -223,6 +246,7 @@ safety:                           # the layer between the planner and CAN (dompi
     sigmas: 2.0                   # a track's circle grows by 2 σ of its position, and of its velocity × t
     max_growth_mps: 1.5           # ... that velocity term at most a brisk walk
     max_position_growth_m: 0.3
+    margin_full_speed_mps: 0.5    # the margin to a person grows to margin_m by this speed
 
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)

@@ -23,6 +23,7 @@ INF = math.inf
 _TWO_PI = 2.0 * math.pi
 STRAIGHT_W = 1e-6      # |ω| below this (rad/s) is straight motion
 STILL = 1e-9           # |v| and |ω| both below this: no motion
+INSIDE_TOLERANCE_M = 0.005  # inside a circle, motion deeper than this is refused
 
 
 @njit(cache=True)
@@ -159,6 +160,13 @@ def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, 
     second, the reach of an uncertain velocity)? Checked every dt."""
     t_stop = latency + s / beta
     n = int(math.ceil(t_stop / dt)) + 1
+    # a circle the body is already inside blocks only motion that goes deeper into it, as a
+    # return inside the margin does: else a person standing close would hold the robot forever
+    inside = np.zeros(cx.shape[0])
+    for j in range(cx.shape[0]):
+        qx, qy = abs(cx[j]) - hl, abs(cy[j]) - hw
+        g0 = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
+        inside[j] = g0 if g0 < 0.0 else 1.0
     for k in range(n + 1):
         t = min(k * dt, t_stop)
         if t <= latency:
@@ -172,7 +180,10 @@ def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, 
             ox, oy = cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by
             lx, ly = c * ox + sn * oy, -sn * ox + c * oy
             qx, qy = abs(lx) - hl, abs(ly) - hw
-            out = math.hypot(max(qx, 0.0), max(qy, 0.0))
-            if out + min(max(qx, qy), 0.0) < cr[j] + cg[j] * t:
+            gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
+            if inside[j] < 0.0:
+                if gap < inside[j] - INSIDE_TOLERANCE_M:
+                    return True
+            elif gap < cg[j] * t:
                 return True
     return False

@@ -239,7 +239,8 @@ class SafetyLayer:
         near = np.hypot(cx, cy) < 10.0
         if not near.any():
             return s_max
-        args = (cx[near], cy[near], cvx[near], cvy[near], tr[near, 4] + self.p.margin_m, tr[near, 5])
+        margin = self.p.margin_m * min(1.0, abs(v) / tp.margin_full_speed_mps)
+        args = (cx[near], cy[near], cvx[near], cvy[near], tr[near, 4] + margin, tr[near, 5])
         lat, hl, hw, step = self.latency_s, self.hl, self.hw, 0.02
 
         def meets(scale):

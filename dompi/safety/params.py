@@ -32,6 +32,10 @@ class TrackSource:
                                                        # position, and of its velocity times t
     max_growth_mps: float = param(1.5, ge=0.0, le=5.0)  # the velocity σ term at most (a brisk walk)
     max_position_growth_m: float = param(0.3, ge=0.0, le=2.0)
+    # the margin kept to a person's circle grows with the requested speed to the full margin_m
+    # at this speed: creeping, the robot may pass someone standing close (a protective field
+    # sized by speed); fast, it keeps the whole margin
+    margin_full_speed_mps: float = param(0.5, gt=0.0)
 
 
 @dataclass(frozen=True)
