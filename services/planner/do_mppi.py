@@ -18,9 +18,10 @@ import numpy as np
 from dompi.planning import Command, Observation
 
 from .costmap import LocalCostmap
-from .mppi.critics.dynamic_obstacles import predict
+from .mppi.critics.dynamic_obstacles import growth, predict
 from .mppi.optimizer import Optimizer
 from .params import PlannerParams, load_params
+from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line
 
 
@@ -39,6 +40,7 @@ class MPPIPlanner:
         self.background_noise = background_noise
         self.optimizer = Optimizer(params, dynamic)
         self.costmap = LocalCostmap(params.costmap)
+        self.lane = LaneShift(params.lane, params.footprint.width_m / 2) if params.lane.enabled else None
         self._scan_stamp = None
         self._path_source = None
         self._window: PathWindow | None = None
@@ -52,6 +54,8 @@ class MPPIPlanner:
         self._path_source = None
         self._window = None
         self.last = None
+        if self.lane is not None:
+            self.lane.reset()
 
     def close(self) -> None:
         """End the noise worker thread (a planner copy left running would hold it forever)."""
@@ -99,15 +103,24 @@ class MPPIPlanner:
             lead = max(obs.t - (obs.scan.stamp if obs.scan is not None else obs.t), 0.0)
             centres, radii = predict(obs.tracks, (x, y), lead, o.steps, o.model_dt_s,
                                      self.params.dynamic_obstacles)
+            grow, tau = growth(obs.tracks, (x, y), lead, o.steps, o.model_dt_s,
+                               self.params.dynamic_obstacles)
         else:
             centres = np.zeros((0, o.steps, 2), np.float32)
             radii = np.zeros((0, o.steps), np.float32)
+            grow, tau = np.zeros((0, 3)), np.zeros(o.steps)
         goal = np.array([obs.goal.x, obs.goal.y,
                          np.nan if obs.goal.theta is None else obs.goal.theta], dtype=np.float64)
         origin = self.costmap.origin or (x - 1e6, y - 1e6)
+        window = self._window.window(x, y)
+        if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
+            ahead = self._window.ahead(int(self.params.lane.lookahead_m / self.params.path.spacing_m) + 1)
+            window = self.lane.shift(ahead, (x, y), obs.tracks, self.costmap.distance,
+                                     self.costmap.origin, self.costmap.res)[:len(window)]
         result = self.optimizer.cycle(
-            (x, y, th), obs.velocity, self._window.window(x, y), goal, goal_distance,
-            self.costmap.distance, origin, self.costmap.res, obs.footprint, centres, radii)
+            (x, y, th), obs.velocity, window, goal, goal_distance,
+            self.costmap.distance, origin, self.costmap.res, obs.footprint, centres, radii,
+            obstacle_growth=grow, obstacle_tau=tau)
         result.predictions = centres
         self.last = result
         return Command(result.v, result.w, {"status": result.status})

@@ -35,6 +35,7 @@ class OptimizerParams:
     v_std_mps: float = param(0.2, gt=0.0)              # σ_v (Nav2 vx_std)
     w_std_rps: float = param(0.4, gt=0.0)              # σ_ω (Nav2 wz_std)
     collision_cost: float = param(100000.0, gt=0.0)    # C_collision
+    escape_samples: bool = param(False)                # stop, back off, side-step arcs always sampled
 
 
 @dataclass(frozen=True)
@@ -116,6 +117,35 @@ class DynamicObstaclesParams:
     # Extension 2: a soft cost inside a safety band beyond R, soft_weight × (band − gap)/band.
     safety_band_m: float = param(0.0, ge=0.0)
     soft_weight: float = param(20.0, ge=0.0)
+    # Beyond the paper (critics/dynamic_obstacles.py): a contact costs the steps left, and more
+    # the faster the rollout closes in; the growth and the band scale with the rollout's speed.
+    collision_until_end: bool = param(False)
+    contact_speed_steps: float = param(0.0, ge=0.0)   # extra steps of cost per m/s closing at contact
+    speed_scaled: bool = param(False)
+    reaction_s: float = param(0.3, ge=0.0)            # growth over reaction + v / stop_decel
+    stop_decel_mps2: float = param(1.5, gt=0.0)
+    band_full_speed_mps: float = param(0.8, gt=0.0)   # the band is whole at this speed,
+    band_min_fraction: float = param(0.25, ge=0.0, le=1.0)  # and this share of it at rest
+    standing_speed_mps: float = param(0.2, ge=0.0)    # speed_scaled: slower tracks stand: their
+    standing_padding_m: float = param(0.05, ge=0.0)   #   padding, and no velocity growth
+
+
+@dataclass(frozen=True)
+class LaneParams:
+    """Which side of people the reference path runs (lane.py); off in the paper's form."""
+
+    enabled: bool = param(False)
+    lookahead_m: float = param(6.0, gt=0.0)
+    max_offset_m: float = param(3.0, ge=0.0)
+    step_m: float = param(0.1, gt=0.0)
+    max_slope: float = param(1.0, gt=0.0)             # sideways metres per metre along the path
+    plan_speed_mps: float = param(0.6, gt=0.0)        # when the robot would be at each point
+    time_window_s: float = param(1.0, ge=0.0)         # ± this around it
+    moving_speed_mps: float = param(0.2, ge=0.0)      # slower tracks are people standing
+    moving_clearance_m: float = param(0.5, ge=0.0)    # body edge to a walking person's edge
+    standing_clearance_m: float = param(0.15, ge=0.0)
+    static_clearance_m: float = param(0.10, ge=0.0)
+    switch_cost: float = param(0.5, ge=0.0)           # per metre the chosen offset moves
 
 
 @dataclass(frozen=True)
@@ -187,7 +217,8 @@ class ServiceParams:
     """The planner service's loop and its input timeouts."""
 
     variant: str = param("do_mppi_long_plus", choices=(
-        "do_mppi", "mppi", "do_mppi_band", "do_mppi_cov", "do_mppi_plus", "do_mppi_long", "do_mppi_long_plus"))
+        "do_mppi", "mppi", "do_mppi_band", "do_mppi_cov", "do_mppi_plus", "do_mppi_long", "do_mppi_long_plus",
+        "do_mppi_yield"))
     rate_hz: float = param(20.0, gt=0.0)
     plan_on_perception: bool = param(True)            # also plan the moment fresh tracks (or a scan) arrive
     numba_threads: int = param(1, ge=0)               # threads per parallel kernel (0: every core)
@@ -212,6 +243,7 @@ class PlannerParams:
     dynamic_obstacles: DynamicObstaclesParams = param(DynamicObstaclesParams())
     costmap: CostmapParams = param(CostmapParams())
     path: PathParams = param(PathParams())
+    lane: LaneParams = param(LaneParams())
     footprint: FootprintParams = param(FootprintParams())
     service: ServiceParams = param(ServiceParams())
     dwa: DWAParams = param(DWAParams())

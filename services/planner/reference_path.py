@@ -127,3 +127,7 @@ class PathWindow:
         d = np.hypot(self.path[lo:hi, 0] - x, self.path[lo:hi, 1] - y)
         self.index = lo + int(np.argmin(d))
         return self.path[self.index:self.index + self.points]
+
+    def ahead(self, points: int) -> np.ndarray:
+        """The next ``points`` from the last :meth:`window`'s start."""
+        return self.path[self.index:self.index + points]

@@ -55,6 +55,8 @@ class CriticData:
     obstacle_radii: np.ndarray     # M×T float32 forbidden radius R per step
     costs: np.ndarray              # K float64, what critics add to
     collision_cost: float
+    obstacle_growth: np.ndarray | None = None   # M×3 r + δ, position and velocity variance
+    obstacle_tau: np.ndarray | None = None      # T prediction time of each step, s
     fail_flag: bool = False
     _furthest: int | None = None
 

@@ -99,12 +99,33 @@ class Optimizer:
                lim.v_min_mps, lim.v_max_mps, lim.w_max_rps, lim.accel_mps2, lim.yaw_accel_rps2,
                controls, trajectories, headings)
 
+    def _escapes(self) -> np.ndarray:
+        """Control sequences always among the samples (E×T×2): stop; back off; side-step arcs
+        left and right at two speeds; turn in place. Random perturbations of a nominal that
+        drives on towards a person rarely contain them."""
+        lim, T = self.lim, self.o.steps
+        seqs = [(0.0, 0.0), (lim.v_min_mps, 0.0)]
+        for v in (0.25 * lim.v_max_mps, 0.5 * lim.v_max_mps):
+            for w in (0.5 * lim.w_max_rps, lim.w_max_rps):
+                seqs += [(v, w), (v, -w)]
+        seqs += [(0.0, lim.w_max_rps), (0.0, -lim.w_max_rps)]
+        out = np.zeros((len(seqs), T, 2), dtype=np.float32)
+        half = T // 2
+        for i, (v, w) in enumerate(seqs):
+            out[i, :, 0] = v
+            out[i, :half, 1] = w          # turn away, then straighten: a lane change
+            out[i, half:, 1] = -w if v > 0 else w
+        return out
+
     def cycle(self, state, velocity, path, goal, goal_distance, costmap_distance,
               costmap_origin, costmap_resolution, footprint, obstacles, obstacle_radii,
-              keep_samples: int = 8) -> CycleResult:
+              keep_samples: int = 8, obstacle_growth=None, obstacle_tau=None) -> CycleResult:
         o = self.o
         t0 = time.perf_counter()
         eps = self.noise.take()
+        if o.escape_samples and len(obstacles):
+            esc = self._escapes()
+            eps[-len(esc):] = esc - self.nominal[None]    # nominal + ε is the escape itself
         t_noise = time.perf_counter()
         state = np.asarray(state, dtype=np.float64)
         self._rollout(state, velocity, self.nominal, eps, self.controls, self.trajectories,
@@ -117,7 +138,8 @@ class Optimizer:
             costmap_origin=costmap_origin, costmap_resolution=costmap_resolution,
             half_length=footprint.half_length, half_width=footprint.half_width,
             obstacles=obstacles, obstacle_radii=obstacle_radii,
-            costs=np.zeros(o.samples, dtype=np.float64), collision_cost=o.collision_cost)
+            costs=np.zeros(o.samples, dtype=np.float64), collision_cost=o.collision_cost,
+            obstacle_growth=obstacle_growth, obstacle_tau=obstacle_tau)
         critic_ms = {}
         for critic in self.critics:
             tc = time.perf_counter()

@@ -8,6 +8,20 @@ zero is a spatio-temporal collision: J_dynamic = w_dyn · C_collision for that s
 The predictions (``data.obstacles``, M×T×2) and radii (``data.obstacle_radii``, M×T) are built by
 :func:`predict`, where the two extensions live: the radius grown with the track's covariance over
 the prediction time, and (here) a soft cost inside a safety band beyond R.
+
+Beyond the paper, for the encounters it does not test (each off in the paper's form, ``do_mppi``):
+
+- ``collision_until_end``: a rollout that meets a person is in collision from then on, so it
+  costs the steps left, not the steps spent inside them. Counting steps inside makes the least-bad
+  rollout, when all meet someone, the one that drives through them fastest; counting from first
+  contact makes it the one that meets them last: away, slowly.
+- ``contact_speed_steps``: and a contact at closing speed v costs that many steps more per m/s,
+  so among late contacts the one standing or backing away is preferred to the one driving in.
+- ``speed_scaled``: the radius grows with the track's uncertainty only over the time the rollout
+  needs to stop from its speed at that step (reaction + v/decel), since it replans long before
+  the rest; and the soft band and its cost shrink with that speed, as an industrial protective
+  field does.
+  Slowly, the robot may pass a standing person closer; fast, it keeps far.
 """
 
 from __future__ import annotations
@@ -22,16 +36,33 @@ from dompi.msgs import Track
 from .base import Critic
 
 
+def _chosen(tracks: list[Track], robot_xy, params) -> list[Track]:
+    chosen = [t for t in tracks if (t.confirmed or not params.confirmed_only)
+              and math.hypot(t.x - robot_xy[0], t.y - robot_xy[1]) <= params.max_range_m]
+    chosen.sort(key=lambda t: math.hypot(t.x - robot_xy[0], t.y - robot_xy[1]))
+    return chosen[:params.max_obstacles]
+
+
+def growth(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, params) -> tuple:
+    """What a speed-scaled radius needs, for the tracks :func:`predict` chose: M×3 (r + δ,
+    position variance, velocity variance) and the prediction time of each step (T)."""
+    chosen = _chosen(tracks, robot_xy, params)
+    out = np.zeros((len(chosen), 3), dtype=np.float64)
+    for i, tr in enumerate(chosen):
+        cov = np.asarray(tr.covariance)
+        standing = math.hypot(tr.vx, tr.vy) < params.standing_speed_mps
+        out[i] = (tr.radius + (params.standing_padding_m if standing else params.padding_m),
+                  0.5 * (cov[0, 0] + cov[1, 1]), 0.0 if standing else 0.5 * (cov[2, 2] + cov[3, 3]))
+    return out, lead_s + dt * np.arange(1, steps + 1)
+
+
 def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, params) -> tuple:
     """Predicted centres (M×T×2) and forbidden radii (M×T) of the tracks that matter.
 
     ``lead_s`` is how old the tracks are now (their stamp to this cycle), so the prediction of
     step t is for lead_s + (t + 1)·Δt after the track was measured.
     """
-    chosen = [t for t in tracks if (t.confirmed or not params.confirmed_only)
-              and math.hypot(t.x - robot_xy[0], t.y - robot_xy[1]) <= params.max_range_m]
-    chosen.sort(key=lambda t: math.hypot(t.x - robot_xy[0], t.y - robot_xy[1]))
-    chosen = chosen[:params.max_obstacles]
+    chosen = _chosen(tracks, robot_xy, params)
     M = len(chosen)
     centres = np.zeros((M, steps, 2), dtype=np.float32)
     radii = np.zeros((M, steps), dtype=np.float32)
@@ -52,7 +83,9 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
 
 
 @njit(parallel=True, cache=True)
-def _score(traj, headings, centres, radii, hl, hw, step_cost, band, soft_weight, costs):
+def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_cost, band,
+           soft_weight, until_end, contact_steps, speed_scaled, sigmas, max_growth, react_s,
+           decel, full_speed, band_min, costs):
     K, T = traj.shape[0], traj.shape[1]
     M = centres.shape[0]
     circ = math.hypot(hl, hw)
@@ -61,12 +94,24 @@ def _score(traj, headings, centres, radii, hl, hw, step_cost, band, soft_weight,
         for t in range(T):
             x, y = traj[k, t, 0], traj[k, t, 1]
             c, sn = headings[k, t, 0], headings[k, t, 1]
-            hit = False
+            v = controls[k, t, 0]
+            band_t = band
+            tau_e = 0.0
+            soft_scale = 1.0
+            if speed_scaled:
+                tau_e = min(taus[t], react_s + abs(v) / decel)
+                soft_scale = max(band_min, min(1.0, abs(v) / full_speed))
+                band_t = band * soft_scale
+            hit = -1
             soft = 0.0
             for m in range(M):
-                ox, oy, R = centres[m, t, 0], centres[m, t, 1], radii[m, t]
+                ox, oy = centres[m, t, 0], centres[m, t, 1]
+                R = radii[m, t]
+                if speed_scaled:
+                    R = grow[m, 0] + min(sigmas * math.sqrt(max(grow[m, 1] + grow[m, 2] * tau_e * tau_e, 0.0)),
+                                         max_growth)
                 dx, dy = ox - x, oy - y
-                reach = R + circ + band
+                reach = R + circ + band_t
                 if abs(dx) > reach or abs(dy) > reach:
                     continue
                 # signed distance from the obstacle centre to the rectangle's edge
@@ -76,14 +121,21 @@ def _score(traj, headings, centres, radii, hl, hw, step_cost, band, soft_weight,
                 inside = min(max(qx, qy), 0.0)
                 gap = outside + inside - R
                 if gap < 0.0:
-                    hit = True
+                    hit = m
                     break
-                if gap < band:
-                    soft = max(soft, (band - gap) / band)
-            if hit:
-                s += step_cost
-            else:
-                s += soft_weight * soft / T
+                if gap < band_t:
+                    soft = max(soft, (band_t - gap) / band_t)
+            if hit >= 0:
+                if not until_end:
+                    s += step_cost
+                    continue
+                # in collision from here to the horizon, and the faster in, the worse
+                dx, dy = centres[hit, t, 0] - x, centres[hit, t, 1] - y
+                norm = max(math.hypot(dx, dy), 1e-6)
+                closing = max(v * (c * dx + sn * dy) / norm, 0.0)
+                s += step_cost * ((T - t) + contact_steps * closing)
+                break
+            s += soft_weight * soft_scale * soft / T
         costs[k] += s
 
 
@@ -97,6 +149,13 @@ class DynamicObstaclesCritic(Critic):
     def score(self, data) -> None:
         if data.obstacles.shape[0] == 0:
             return
-        _score(data.trajectories, data.headings, data.obstacles, data.obstacle_radii, data.half_length,
-               data.half_width, self.p.weight * self.collision_cost, self.p.safety_band_m,
-               self.p.soft_weight, data.costs)
+        p = self.p
+        scaled = p.speed_scaled and data.obstacle_growth is not None
+        grow = data.obstacle_growth if scaled else np.zeros((data.obstacles.shape[0], 3))
+        taus = data.obstacle_tau if scaled else np.zeros(data.obstacles.shape[1])
+        _score(data.trajectories, data.headings, data.controls, data.obstacles, data.obstacle_radii,
+               grow, taus, data.half_length, data.half_width, p.weight * self.collision_cost,
+               p.safety_band_m, p.soft_weight, p.collision_until_end, p.contact_speed_steps,
+               scaled, p.covariance_sigmas if p.covariance_growth else 0.0, p.max_growth_m,
+               p.reaction_s, p.stop_decel_mps2, p.band_full_speed_mps, p.band_min_fraction,
+               data.costs)
