@@ -94,6 +94,26 @@ _COORD = _within(-1e6, 1e6, "m")          # the bounds every pose field of a mes
 _HEADING = _within(-1e3, 1e3, "rad")
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 (got {value})")
+    return value
+
+
+def _encounter_families() -> list[str]:
+    """The family names, read from the file alone: no simulator import for `dompi --help`."""
+    from pathlib import Path
+
+    import yaml
+
+    spec = Path(__file__).resolve().parents[2] / "sim" / "encounters" / "families.yaml"
+    return list(yaml.safe_load(spec.read_text())["families"])
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="dompi",
@@ -237,6 +257,36 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write the Fig. 3-style figure here, and FILE_trajectories.png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.batch", absolute=True))
+
+    p = bsub.add_parser("encounters", help="the encounter suite: every family, tracker in the loop",
+                        description="Families of everyday encounters with people (sim/encounters/"
+                                    "families.yaml), drawn per seed on a held-out split, run in "
+                                    "the lockstep simulator with the tracker on the simulated "
+                                    "scan, the service's planner and the safety layer; writes "
+                                    "OUT.md, OUT.json and the worst run of each family as "
+                                    "OUT_<family>.png. Tune on --split dev; report --split eval.")
+    p.add_argument("--family", nargs="+", metavar="NAME", choices=_encounter_families(),
+                   help="a subset of: " + ", ".join(_encounter_families()))
+    p.add_argument("--runs", type=_positive_int, default=0, help="runs per family (default 50)")
+    p.add_argument("--quick", action="store_true", help="8 runs per family: a few minutes")
+    p.add_argument("--split", default="eval", choices=["dev", "eval"],
+                   help="dev: batch seed 0, to look at and tune on; eval (default): seed 10^6, "
+                        "held out, for every number reported")
+    p.add_argument("--people", default="blind", choices=["blind", "reactive"],
+                   help="blind: they walk their course whatever the robot does (the worst case); "
+                        "reactive: the social force model, they steer round the robot")
+    p.add_argument("--tracks", default="tracker", choices=["tracker", "truth", "none"],
+                   help="the tracker on the simulated scan (default: the real system), ground "
+                        "truth of the people the scan sees, or nothing")
+    p.add_argument("--planner", metavar="NAME",
+                   help="default: the service's (planner.service.variant in config/params.yaml)")
+    p.add_argument("--safety", default="on", choices=["on", "off"],
+                   help="the safety layer between planner and robot (default on, as on the robot)")
+    p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
+    p.add_argument("--out", default="results/encounters", help="output path without extension")
+    p.add_argument("--no-plot", action="store_true", help="no figures")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_call("sim.bench.encounters", absolute=True))
 
     p = bsub.add_parser("table", help="the paper's comparison: 4 planners × its scenarios",
                         description="DO-MPPI, MPPI, DWA and MPC over static, same_direction_slow, "
