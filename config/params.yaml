@@ -92,6 +92,7 @@ planner:
     soft_weight: 20.0
     collision_until_end: false    # beyond the paper: a contact costs the steps left, not the steps inside
     contact_speed_steps: 0.0      # ... and this many steps more per m/s of closing speed at contact
+    depth_steps: 0.0              # ... and per 0.1 m of the deepest reach into a person's zone
     speed_scaled: false           # beyond the paper: growth over the rollout's stopping time only,
     reaction_s: 0.3               #   reaction_s + v / stop_decel_mps2; the band shrinks with speed
     stop_decel_mps2: 1.5
@@ -117,11 +118,13 @@ planner:
     max_slope: 1.0                # sideways m per m along the path
     plan_speed_mps: 0.6           # the robot is at each point of the path then,
     time_window_s: 1.0            # give or take this
+    paces_mps: [0.8, 0.6, 0.45, 0.3]   # top speeds tried on the chosen side; the slowest if none is free
     moving_speed_mps: 0.2
     moving_clearance_m: 0.5       # body edge to a walking person's edge
     standing_clearance_m: 0.15
     static_clearance_m: 0.10
-    switch_cost: 0.5
+    travel_cost: 0.5              # per m the robot must move sideways to a side
+    switch_cost: 0.3              # per m the chosen side moves from last cycle's
   footprint: {length_m: 0.60, width_m: 0.50}
   dwa:                            # baseline, tuned on `static`, then frozen
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
@@ -152,10 +155,12 @@ planner:
     max_iterations: 60
     max_failures: 5               # then stop
   service:
-    variant: do_mppi_long_plus    # what the service runs: the paper's sections above plus the
-                                  # extensions measured safest (2.5 s horizon, K = 1200, soft band,
-                                  # covariance radius; services/planner/variants.py); do_mppi is the
-                                  # paper's form, mppi has no dynamic critic
+    variant: do_mppi_yield        # what the service runs: the paper's sections above plus the
+                                  # extensions measured on the encounter suite (2.5 s horizon,
+                                  # K = 1200, soft band, covariance radius, contacts costed from
+                                  # first touch, speed-scaled zones, escapes, lane and pace;
+                                  # services/planner/variants.py); do_mppi is the paper's form,
+                                  # mppi has no dynamic critic
     rate_hz: 20.0                 # cmd_vel rate
     plan_on_perception: true      # plan at once on fresh tracks; the timer keeps the rest
     numba_threads: 1              # per parallel kernel; 0 = every core. Beside the other services
@@ -247,6 +252,8 @@ safety:                           # the layer between the planner and CAN (dompi
     max_growth_mps: 1.5           # ... that velocity term at most a brisk walk
     max_position_growth_m: 0.3
     margin_full_speed_mps: 0.5    # the margin to a person grows to margin_m by this speed
+    escape_horizon_s: 1.5         # walking into the robot even if it stops: moving away that
+                                  # puts the contact off within this passes (else stop)
 
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)

@@ -158,6 +158,13 @@ def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, 
     """Does the body, at s times (v, ω) for ``latency`` and then braking at β to rest, touch a
     circle (centre moving at constant velocity, robot frame at t = 0; radius cr growing by cg per
     second, the reach of an uncertain velocity)? Checked every dt."""
+    return first_contact(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt, 0.0) < INF
+
+
+@njit(cache=True)
+def first_contact(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt, rest_s):
+    """When :func:`braking_meets_circles` first touches a circle (s after now); inf if never.
+    At rest from t_stop on, the body is still checked against the circles until ``rest_s``."""
     t_stop = latency + s / beta
     n = int(math.ceil(t_stop / dt)) + 1
     # a circle the body is already inside blocks only motion that goes deeper into it, as a
@@ -167,12 +174,15 @@ def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, 
         qx, qy = abs(cx[j]) - hl, abs(cy[j]) - hw
         g0 = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
         inside[j] = g0 if g0 < 0.0 else 1.0
-    for k in range(n + 1):
-        t = min(k * dt, t_stop)
-        if t <= latency:
-            p = s * t
+    n_rest = int(math.ceil(max(rest_s - t_stop, 0.0) / dt))
+    for k in range(n + 1 + n_rest):
+        t = k * dt if k <= n else t_stop + (k - n) * dt
+        t = min(t, max(t_stop, rest_s))
+        tm = min(t, t_stop)
+        if tm <= latency:
+            p = s * tm
         else:
-            tb = t - latency
+            tb = tm - latency
             p = s * latency + s * tb - 0.5 * beta * tb * tb
         bx, by, bth = _pose_at(v, w, p)
         c, sn = math.cos(bth), math.sin(bth)
@@ -183,7 +193,7 @@ def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, 
             gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
             if inside[j] < 0.0:
                 if gap < inside[j] - INSIDE_TOLERANCE_M:
-                    return True
+                    return t
             elif gap < cg[j] * t:
-                return True
-    return False
+                return t
+    return INF

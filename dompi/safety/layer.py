@@ -250,7 +250,12 @@ class SafetyLayer:
             return s_max
         lo, hi = 0.0, s_max
         if meets(lo):
-            return 0.0
+            # even stopping now, they walk into the robot: a request that puts that contact off
+            # (backing or stepping away from them) is an escape, not a push; anything else stops
+            horizon = tp.escape_horizon_s
+            t_stop = fld.first_contact(*args, v, w, 0.0, lat, beta, hl, hw, step, horizon)
+            t_go = fld.first_contact(*args, v, w, s_max, lat, beta, hl, hw, step, horizon)
+            return s_max if t_go > t_stop + step else 0.0
         for _ in range(8):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if not meets(mid) else (lo, mid)

@@ -36,6 +36,9 @@ class TrackSource:
     # at this speed: creeping, the robot may pass someone standing close (a protective field
     # sized by speed); fast, it keeps the whole margin
     margin_full_speed_mps: float = param(0.5, gt=0.0)
+    # when they would walk into the robot even if it stopped now, a request that puts the
+    # contact off within this horizon (moving away) passes: stopping would only wait for them
+    escape_horizon_s: float = param(1.5, gt=0.0)
 
 
 @dataclass(frozen=True)

@@ -246,3 +246,25 @@ def test_an_uncertain_velocity_grows_the_person_over_the_stopping_time():
         results[name] = lay.limit(0.8, 0.0, now=100.05, pose=(0, 0, 0))
     assert results["unsure"].action == "approach" and results["unsure"].v < 0.8
     assert results["sure"].action == "clear" and results["sure"].v == 0.8
+
+
+def test_beside_a_person_standing_close_the_robot_may_creep_past_but_not_closer():
+    """Someone standing 0.08 m from the body's side, the body inside their circle (radius,
+    padding, 2 σ and the margin): creeping along, which goes no deeper, is allowed; turning
+    towards them is refused. Before, the layer stopped the robot there for good."""
+    room = wall_scan(6.0)
+    beside = person(0.0, 0.25 + 0.08 + 0.25, 0.0, 0.0)
+    beside.covariance = np.diag([1e-4, 1e-4, 1e-4, 1e-4])
+    lay = layer()
+    lay.on_scan(room, (0, 0, 0))
+    lay.on_tracks([beside], stamp=100.0)
+    creep = lay.limit(0.15, 0.0, now=100.05, pose=(0, 0, 0))
+    assert creep.action == "clear" and creep.v == 0.15
+    towards = lay.limit(0.15, 1.0, now=100.05, pose=(0, 0, 0))
+    assert towards.action in ("approach", "stop") and towards.v < 0.15
+    # the kernel itself: inside a circle, going straight on meets nothing, turning in does
+    args = (np.array([0.0]), np.array([0.58]), np.zeros(1), np.zeros(1), np.array([0.40]), np.zeros(1))
+    assert not fld.braking_meets_circles(*args, 0.15, 0.0, 1.0, 0.12, 3.0, 0.3, 0.25, 0.02)
+    assert fld.braking_meets_circles(np.array([0.0]), np.array([0.58]), np.zeros(1), np.zeros(1),
+                                     np.array([0.40]), np.zeros(1), 0.15, 1.0, 1.0, 0.12, 3.0,
+                                     0.3, 0.25, 0.02)
