@@ -313,6 +313,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=30, help="T")
     p.add_argument("--obstacles", type=int, default=10, help="tracked people")
     p.add_argument("--cycles", type=int, default=300)
+    p.add_argument("--variant", metavar="NAME",
+                   help="time the whole cycle as this variant runs it (its K, T, lane, pace), "
+                        "e.g. do_mppi_yield; --samples and --steps are then the variant's")
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("services.planner.bench", absolute=True))
 

@@ -44,17 +44,32 @@ def scene(obstacles: int, params):
     return costmap, path, tracks
 
 
-def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int = 20) -> dict:
+def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int = 20,
+              variant: str | None = None) -> dict:
+    """Time the cycle at K = samples, T = steps with the planner section's critics; or, with
+    ``variant``, exactly as that variant runs (its K and T, its lane and pace, escapes)."""
     import dataclasses
 
-    params = load_params()
-    params = dataclasses.replace(params, optimizer=dataclasses.replace(
-        params.optimizer, samples=samples, steps=steps))
+    from dompi.config import load
+
+    from .lane import LaneShift
+    from .mppi.critics.dynamic_obstacles import growth
+    from .variants import apply
+
+    if variant:
+        params = apply(load().raw.get("planner") or {}, variant)
+        samples, steps = params.optimizer.samples, params.optimizer.steps
+    else:
+        params = load_params()
+        params = dataclasses.replace(params, optimizer=dataclasses.replace(
+            params.optimizer, samples=samples, steps=steps))
     opt = Optimizer(params, dynamic=True)
     opt.reset(np.random.default_rng(0))
     costmap, path, tracks = scene(obstacles, params)
     fp = Footprint()
     o = params.optimizer
+    lane = LaneShift(params.lane, fp.half_width) if params.lane.enabled else None
+    full = straight_line((0.0, 0.0), (8.0, 0.0), 0.05).astype(np.float32)
     state, velocity = np.array([0.0, 0.0, 0.0]), np.array([0.6, 0.0])
     goal = np.array([10.0, 0.0, np.nan])
     cycle_ms, stages, critics = [], {}, {}
@@ -62,14 +77,25 @@ def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int
         t0 = time.perf_counter()
         centres, radii = predict(tracks, state[:2], 0.02, o.steps, o.model_dt_s,
                                  params.dynamic_obstacles)
+        grow, tau = growth(tracks, state[:2], 0.02, o.steps, o.model_dt_s, params.dynamic_obstacles)
         t_pred = time.perf_counter()
-        r = opt.cycle(state, velocity, path, goal, 10.0, costmap.distance, costmap.origin,
-                      costmap.res, fp, centres, radii)
+        window, v_cap = path, None
+        if lane is not None:
+            ahead = full[:int(params.lane.lookahead_m / params.path.spacing_m) + 1]
+            window = lane.shift(ahead, state, tracks, costmap.distance, costmap.origin,
+                                costmap.res)[:len(path)]
+            v_cap = lane.pace
+        t_lane = time.perf_counter()
+        r = opt.cycle(state, velocity, window, goal, 10.0, costmap.distance, costmap.origin,
+                      costmap.res, fp, centres, radii, obstacle_growth=grow, obstacle_tau=tau,
+                      v_cap=v_cap)
         t1 = time.perf_counter()
         if i < warmup:
             continue
         cycle_ms.append((t1 - t0) * 1e3)
         stages.setdefault("predict", []).append((t_pred - t0) * 1e3)
+        if lane is not None:
+            stages.setdefault("lane", []).append((t_lane - t_pred) * 1e3)
         for k, v in r.timing_ms.items():
             stages.setdefault(k, []).append(v)
         for k, v in r.critic_ms.items():
@@ -77,7 +103,8 @@ def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int
         time.sleep(0.005)  # a real planner runs at 20 Hz: the noise thread works in the gap
     a = np.array(cycle_ms)
     return {
-        "samples": samples, "steps": steps, "obstacles": obstacles, "path_points": len(path),
+        "variant": variant, "samples": samples, "steps": steps, "obstacles": obstacles,
+        "path_points": len(path),
         "costmap_cells": list(costmap.distance.shape), "cycles": cycles,
         "p50_ms": float(np.percentile(a, 50)), "p90_ms": float(np.percentile(a, 90)),
         "p99_ms": float(np.percentile(a, 99)), "mean_ms": float(a.mean()),
@@ -95,8 +122,8 @@ def _numba_threads() -> int:
 
 
 def run(args) -> int:
-    r = run_bench(args.samples, args.steps, args.obstacles, args.cycles)
-    print(f"DO-MPPI cycle, K={r['samples']} T={r['steps']} obstacles={r['obstacles']} "
+    r = run_bench(args.samples, args.steps, args.obstacles, args.cycles, variant=args.variant)
+    print(f"DO-MPPI cycle{' (' + r['variant'] + ')' if r['variant'] else ''}, K={r['samples']} T={r['steps']} obstacles={r['obstacles']} "
           f"path={r['path_points']} costmap={r['costmap_cells'][0]}×{r['costmap_cells'][1]}: "
           f"p50 {r['p50_ms']:.3f} ms, p90 {r['p90_ms']:.3f} ms, p99 {r['p99_ms']:.3f} ms")
     print("| stage | p50 ms |\n|---|---|")

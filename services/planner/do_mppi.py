@@ -113,14 +113,16 @@ class MPPIPlanner:
                          np.nan if obs.goal.theta is None else obs.goal.theta], dtype=np.float64)
         origin = self.costmap.origin or (x - 1e6, y - 1e6)
         window = self._window.window(x, y)
+        v_cap = None
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
             ahead = self._window.ahead(int(self.params.lane.lookahead_m / self.params.path.spacing_m) + 1)
             window = self.lane.shift(ahead, (x, y), obs.tracks, self.costmap.distance,
                                      self.costmap.origin, self.costmap.res)[:len(window)]
+            v_cap = self.lane.pace
         result = self.optimizer.cycle(
             (x, y, th), obs.velocity, window, goal, goal_distance,
             self.costmap.distance, origin, self.costmap.res, obs.footprint, centres, radii,
-            obstacle_growth=grow, obstacle_tau=tau)
+            obstacle_growth=grow, obstacle_tau=tau, v_cap=v_cap)
         result.predictions = centres
         self.last = result
         return Command(result.v, result.w, {"status": result.status})

@@ -7,9 +7,15 @@ round a group walking abreast: the robot stops in their way. So before each cycl
 most ``max_slope`` m sideways per metre, and checked against the map (the costmap's distance
 field) and against every track walked on at constant velocity to when the robot would be there
 (± ``time_window_s``). The critics get the free offset nearest the path, with a cost on switching
-sides; if none is free, the one with the most room. Without people near, the path is as given.
+sides; if none is free, the one with the most room to people among those the map leaves room
+for. Without people near, the path is as given.
 
-Like a driver's lane choice in front of Nav2's controller: the local planner still decides every
+Only people along the path count for the side (standing, walking towards the robot or ahead of
+it, coming from behind): one walking across it is passed by waiting. For that, the pace: the
+fastest of ``paces_mps`` at which the chosen path meets nobody, crossers included, caps this
+cycle's speed, so the robot slows for someone who will cross its path 4 s from now, before the
+2.5 s horizon could see them. Like
+a driver's lane choice in front of Nav2's controller: the local planner still decides every
 command; this only says which side of the people the path runs.
 """
 
@@ -19,18 +25,21 @@ import math
 
 import numpy as np
 
+NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
 
 class LaneShift:
     def __init__(self, params, half_width_m: float):
         self.p = params
         self.half_width = half_width_m
         self.offset = 0.0
+        self.pace = None          # the top speed this cycle (m/s), None for no cap
         self.last_margin = None   # per candidate, the last cycle's room (m): for plots and tests
         o = np.arange(0.0, params.max_offset_m + 1e-9, params.step_m)
         self.candidates = np.concatenate([-o[:0:-1], o])   # symmetric, 0 included
 
     def reset(self) -> None:
         self.offset = 0.0
+        self.pace = None
 
     def shift(self, ahead: np.ndarray, pose, tracks, distance, origin, resolution) -> np.ndarray:
         """The path ahead (N×3, from the point nearest the robot), shifted; same shape."""
@@ -38,29 +47,41 @@ class LaneShift:
         if len(ahead) < 3:
             return ahead
         x, y = float(pose[0]), float(pose[1])
-        near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + 2.0]
         xy = ahead[:, :2].astype(np.float64)
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
         h = ahead[:, 2].astype(np.float64)
+        near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
+                and not self._crossing(t, xy, h)]
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
         if not near:
             self.offset = 0.0
+            pts = xy[s <= p.lookahead_m][None]
+            self.pace = self._pace(pts[0], s[s <= p.lookahead_m], tracks, x, y)
             return ahead
         keep = s <= p.lookahead_m
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
         lateral = o + (e0 - o) * np.clip(1.0 - s[None, keep] / ramp, 0.0, 1.0)       # C×N
         pts = xy[None, keep] + lateral[..., None] * normal[None, keep]                  # C×N×2
-        margin = np.minimum(self._static_margin(pts, distance, origin, resolution),
-                            self._people_margin(pts, s[keep], near))
+        static = self._static_margin(pts, distance, origin, resolution)
+        people = self._people_margin(pts, s[keep], near)
+        margin = np.minimum(static, people)
         free = margin >= 0.0
-        cost = np.abs(self.candidates) + p.switch_cost * np.abs(self.candidates - self.offset)
+        # what a side costs: how far it is from the path, how far the robot must go to get
+        # there, and (a little) leaving the side chosen last cycle
+        switch = (p.travel_cost * np.abs(self.candidates - e0)
+                  + p.switch_cost * np.abs(self.candidates - self.offset))
         if free.any():
-            best = int(np.argmin(np.where(free, cost, np.inf)))
-        else:   # nothing free: the most room, and not a new side every cycle for a little more
-            best = int(np.argmax(margin - p.switch_cost * np.abs(self.candidates - self.offset)))
+            best = int(np.argmin(np.where(free, np.abs(self.candidates) + switch, np.inf)))
+        elif (static >= 0.0).any():
+            # no way round with the full clearance: the most room to people where the map
+            # leaves room (walls do not step aside), and not a new side every cycle
+            best = int(np.argmax(np.where(static >= 0.0, people - switch, -np.inf)))
+        else:
+            best = int(np.argmax(static - switch))
         self.offset = float(self.candidates[best])
+        self.pace = self._pace(pts[best], s[keep], tracks, x, y)
         self.last_margin = margin
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best, 0], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
@@ -69,6 +90,16 @@ class LaneShift:
         out[:-1, 2] = np.arctan2(d[:, 1], d[:, 0])
         out[-1, 2] = out[-2, 2]
         return out
+
+    def _crossing(self, tr, xy, h) -> bool:
+        """Someone walking across the path (faster sideways than along it, at the path point
+        nearest them): passing them on either side is no way round, waiting for them is, and
+        that is the dynamic critic's to find. The lane is for people along the path."""
+        if math.hypot(tr.vx, tr.vy) < self.p.moving_speed_mps:
+            return False
+        i = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
+        c, s = math.cos(h[i]), math.sin(h[i])
+        return abs(-s * tr.vx + c * tr.vy) > abs(c * tr.vx + s * tr.vy)
 
     def _static_margin(self, pts, distance, origin, resolution) -> np.ndarray:
         """Per candidate: the least room to the map minus what the body and the margin need."""
@@ -81,10 +112,25 @@ class LaneShift:
         d = np.where(inside, distance[np.clip(r, 0, n_r - 1), np.clip(c, 0, n_c - 1)], np.inf)
         return d.min(axis=1) - (self.half_width + self.p.static_clearance_m)
 
-    def _people_margin(self, pts, s, tracks) -> np.ndarray:
-        """Per candidate: the least room to any person when the robot passes each point."""
+    def _pace(self, pts, s, tracks, x, y) -> float | None:
+        """The top speed for this cycle: the fastest of the paces at which the chosen path
+        meets nobody (crossers included) when the robot would be at each point; the slowest if
+        none does. None (no cap) without anyone near. (Leaving people along the path out of it,
+        as the side is theirs, was tried on the dev split: more contacts in groups.)"""
         p = self.p
-        t_at = s / p.plan_speed_mps                                                # N
+        near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
+        if not near or not p.paces_mps:
+            return None
+        for pace in sorted(p.paces_mps, reverse=True):
+            if self._people_margin(pts[None], s, near, speed=pace)[0] >= 0.0:
+                return float(pace)
+        return float(min(p.paces_mps))
+
+    def _people_margin(self, pts, s, tracks, speed: float | None = None) -> np.ndarray:
+        """Per candidate: the least room to any person when the robot passes each point, at
+        ``speed`` (default plan_speed_mps)."""
+        p = self.p
+        t_at = s / (speed or p.plan_speed_mps)                                     # N
         offsets = np.linspace(-p.time_window_s, p.time_window_s, 5)
         tau = np.maximum(t_at[:, None] + offsets[None], 0.0)                      # N×J
         worst = np.full(len(pts), np.inf)

@@ -8,9 +8,10 @@ C_collision = 100000. Where the paper is silent the value is Nav2 MPPI's default
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-from dompi.config import param
+from dompi.config import ConfigError, param
 
 
 @dataclass(frozen=True)
@@ -121,6 +122,7 @@ class DynamicObstaclesParams:
     # the faster the rollout closes in; the growth and the band scale with the rollout's speed.
     collision_until_end: bool = param(False)
     contact_speed_steps: float = param(0.0, ge=0.0)   # extra steps of cost per m/s closing at contact
+    depth_steps: float = param(0.0, ge=0.0)           # ... and per 0.1 m of the deepest reach into a zone
     speed_scaled: bool = param(False)
     reaction_s: float = param(0.3, ge=0.0)            # growth over reaction + v / stop_decel
     stop_decel_mps2: float = param(1.5, gt=0.0)
@@ -140,12 +142,19 @@ class LaneParams:
     step_m: float = param(0.1, gt=0.0)
     max_slope: float = param(1.0, gt=0.0)             # sideways metres per metre along the path
     plan_speed_mps: float = param(0.6, gt=0.0)        # when the robot would be at each point
+    paces_mps: list[float] = param([0.8, 0.6, 0.45, 0.3])  # candidate top speeds; the slowest if none is free
     time_window_s: float = param(1.0, ge=0.0)         # ± this around it
     moving_speed_mps: float = param(0.2, ge=0.0)      # slower tracks are people standing
     moving_clearance_m: float = param(0.5, ge=0.0)    # body edge to a walking person's edge
     standing_clearance_m: float = param(0.15, ge=0.0)
     static_clearance_m: float = param(0.10, ge=0.0)
-    switch_cost: float = param(0.5, ge=0.0)           # per metre the chosen offset moves
+    travel_cost: float = param(0.5, ge=0.0)           # per metre the robot must move sideways
+    switch_cost: float = param(0.3, ge=0.0)           # per metre the chosen offset moves
+
+    def __post_init__(self):
+        bad = [v for v in self.paces_mps if not (math.isfinite(v) and v > 0.0)]
+        if bad:
+            raise ConfigError(f"planner.lane.paces_mps: every pace must be a finite speed > 0 (got {bad[0]!r})")
 
 
 @dataclass(frozen=True)
@@ -216,7 +225,7 @@ class FootprintParams:
 class ServiceParams:
     """The planner service's loop and its input timeouts."""
 
-    variant: str = param("do_mppi_long_plus", choices=(
+    variant: str = param("do_mppi_yield", choices=(
         "do_mppi", "mppi", "do_mppi_band", "do_mppi_cov", "do_mppi_plus", "do_mppi_long", "do_mppi_long_plus",
         "do_mppi_yield"))
     rate_hz: float = param(20.0, gt=0.0)

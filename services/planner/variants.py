@@ -24,7 +24,8 @@ VARIANTS = {
                       "lane": {"enabled": True},
                       "dynamic_obstacles": {"safety_band_m": 1.0, "covariance_growth": True,
                                             "collision_until_end": True,
-                                            "contact_speed_steps": 20.0, "speed_scaled": True,
+                                            "contact_speed_steps": 20.0, "depth_steps": 10.0,
+                                            "speed_scaled": True,
                                             "confirmed_only": False}},
 }
 

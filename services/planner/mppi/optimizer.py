@@ -81,6 +81,7 @@ class Optimizer:
         self.trajectories = np.zeros((K, T, 3), dtype=np.float32)
         self.headings = np.zeros((K, T, 2), dtype=np.float32)
         self.noise: NoiseGenerator | None = None
+        self.v_max = self.lim.v_max_mps   # this cycle's top speed
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator, background_noise: bool = True) -> None:
@@ -96,7 +97,7 @@ class Optimizer:
                  kernel=rollout) -> None:
         o, lim = self.o, self.lim
         kernel(state, float(velocity[0]), float(velocity[1]), nominal, noise, o.model_dt_s,
-               lim.v_min_mps, lim.v_max_mps, lim.w_max_rps, lim.accel_mps2, lim.yaw_accel_rps2,
+               lim.v_min_mps, self.v_max, lim.w_max_rps, lim.accel_mps2, lim.yaw_accel_rps2,
                controls, trajectories, headings)
 
     def _escapes(self) -> np.ndarray:
@@ -119,8 +120,11 @@ class Optimizer:
 
     def cycle(self, state, velocity, path, goal, goal_distance, costmap_distance,
               costmap_origin, costmap_resolution, footprint, obstacles, obstacle_radii,
-              keep_samples: int = 8, obstacle_growth=None, obstacle_tau=None) -> CycleResult:
+              keep_samples: int = 8, obstacle_growth=None, obstacle_tau=None,
+              v_cap: float | None = None) -> CycleResult:
+        """One cycle; ``v_cap`` lowers the top speed for this cycle only (the lane's pace)."""
         o = self.o
+        self.v_max = self.lim.v_max_mps if v_cap is None else min(max(v_cap, 0.0), self.lim.v_max_mps)
         t0 = time.perf_counter()
         eps = self.noise.take()
         if o.escape_samples and len(obstacles):
@@ -161,7 +165,7 @@ class Optimizer:
                                critic_ms, {})
         nominal = self.nominal + weighted_noise(mppi_weights(costs, o.temperature), eps)
         nominal = self._smooth(nominal)
-        nominal[:, 0] = np.clip(nominal[:, 0], self.lim.v_min_mps, self.lim.v_max_mps)
+        nominal[:, 0] = np.clip(nominal[:, 0], self.lim.v_min_mps, self.v_max)
         nominal[:, 1] = np.clip(nominal[:, 1], -self.lim.w_max_rps, self.lim.w_max_rps)
         t_upd = time.perf_counter()
         v, w = float(nominal[0, 0]), float(nominal[0, 1])

@@ -16,7 +16,9 @@ Beyond the paper, for the encounters it does not test (each off in the paper's f
   rollout, when all meet someone, the one that drives through them fastest; counting from first
   contact makes it the one that meets them last: away, slowly.
 - ``contact_speed_steps``: and a contact at closing speed v costs that many steps more per m/s,
-  so among late contacts the one standing or backing away is preferred to the one driving in.
+  so among late contacts the one standing or backing away is preferred to the one driving in;
+  ``depth_steps`` more per 0.1 m of the deepest reach into a zone, so grazing the padding (a
+  near miss of the body) beats being walked through.
 - ``speed_scaled``: the radius grows with the track's uncertainty only over the time the rollout
   needs to stop from its speed at that step (reaction + v/decel), since it replans long before
   the rest; and the soft band and its cost shrink with that speed, as an industrial protective
@@ -85,12 +87,14 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
 @njit(parallel=True, cache=True)
 def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_cost, band,
            soft_weight, until_end, contact_steps, speed_scaled, sigmas, max_growth, react_s,
-           decel, full_speed, band_min, costs):
+           decel, full_speed, band_min, depth_steps, costs):
     K, T = traj.shape[0], traj.shape[1]
     M = centres.shape[0]
     circ = math.hypot(hl, hw)
     for k in prange(K):
         s = 0.0
+        contact = False
+        deepest = 0.0
         for t in range(T):
             x, y = traj[k, t, 0], traj[k, t, 1]
             c, sn = headings[k, t, 0], headings[k, t, 1]
@@ -121,21 +125,29 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                 inside = min(max(qx, qy), 0.0)
                 gap = outside + inside - R
                 if gap < 0.0:
-                    hit = m
-                    break
+                    deepest = max(deepest, -gap)
+                    if hit < 0:
+                        hit = m
+                    if not until_end:
+                        break
                 if gap < band_t:
                     soft = max(soft, (band_t - gap) / band_t)
             if hit >= 0:
                 if not until_end:
                     s += step_cost
                     continue
-                # in collision from here to the horizon, and the faster in, the worse
-                dx, dy = centres[hit, t, 0] - x, centres[hit, t, 1] - y
-                norm = max(math.hypot(dx, dy), 1e-6)
-                closing = max(v * (c * dx + sn * dy) / norm, 0.0)
-                s += step_cost * ((T - t) + contact_steps * closing)
-                break
-            s += soft_weight * soft_scale * soft / T
+                if not contact:
+                    # in collision from here to the horizon, and the faster in, the worse
+                    contact = True
+                    dx, dy = centres[hit, t, 0] - x, centres[hit, t, 1] - y
+                    norm = max(math.hypot(dx, dy), 1e-6)
+                    closing = max(v * (c * dx + sn * dy) / norm, 0.0)
+                    s += step_cost * ((T - t) + contact_steps * closing)
+                continue
+            if not contact:
+                s += soft_weight * soft_scale * soft / T
+        # and the deeper into someone's zone, the worse: grazing the padding is not a collision
+        s += step_cost * depth_steps * deepest / 0.1
         costs[k] += s
 
 
@@ -158,4 +170,4 @@ class DynamicObstaclesCritic(Critic):
                p.safety_band_m, p.soft_weight, p.collision_until_end, p.contact_speed_steps,
                scaled, p.covariance_sigmas if p.covariance_growth else 0.0, p.max_growth_m,
                p.reaction_s, p.stop_decel_mps2, p.band_full_speed_mps, p.band_min_fraction,
-               data.costs)
+               p.depth_steps if p.collision_until_end else 0.0, data.costs)
