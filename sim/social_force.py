@@ -12,7 +12,9 @@ robot) and of every wall:
 - the speed is capped at 1.3 v⁰.
 
 τ = 0.5 s, V⁰ = 2.1 m²/s², σ = 0.3 m, Δt = 2 s, U⁰ = 10 m²/s², R = 0.2 m, 2φ = 200°, c = 0.5:
-the paper's values. The robot is one more β: the nearest point of its body, with its velocity.
+the paper's values. The robot is both one more β (from its centre, with its velocity: people
+anticipate where it goes and are pushed round it) and a boundary (its body's nearest point: they
+do not walk into it).
 """
 
 from __future__ import annotations
@@ -109,11 +111,12 @@ def accelerations(pos, vel, desired, box_segments: list[np.ndarray], robot=None,
             f += weight(e, fij) * fij
         if robot is not None:
             x, y, th, v, hl, hw = robot
-            q = nearest_on_rect(pos[i], x, y, th, hl, hw)
-            r = pos[i] - q
-            if r @ r < 16.0:
+            r = pos[i] - np.array([x, y])
+            if r @ r < 25.0:
+                # as a walker from its centre, so that someone in front is pushed round it
+                # rather than only back; as a boundary from its body's nearest point
                 fr = pair_force(r, np.array([v * math.cos(th), v * math.sin(th)]))
-                f += weight(e, fr) * fr
+                f += weight(e, fr) * fr + wall_force(pos[i] - nearest_on_rect(pos[i], x, y, th, hl, hw))
         for segs in box_segments:
             near = nearest_on_segments(pos[i], segs)
             d = np.hypot(*(pos[i] - near).T)

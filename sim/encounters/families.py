@@ -152,12 +152,13 @@ def group(ctx: Context) -> list[dict]:
             di = d + (k * spacing if formation == "abreast" else 0.0)
             s0 = min(s0, lay.length_m + 2.0)
             people.append(_person(lay.along(s0, -2.5, di), speed))
-        else:
-            e = np.array([math.cos(angle), -side * math.sin(angle)])
-            n_perp = np.array([-e[1], e[0]])
-            pts, delay, _ = _crossing_walk(ctx, s_m, angle, side, speed, arrive)
-            shift = (n_perp * k * spacing if formation == "abreast" else -e * i * spacing)
-            people.append(_person(pts + shift, speed, delay))
+        elif formation == "abreast":   # side by side: each crosses the route a little apart
+            at = s_m + k * spacing / max(math.sin(angle), 1e-3)
+            pts, delay, _ = _crossing_walk(ctx, at, angle, side, speed, arrive)
+            people.append(_person(pts, speed, delay))
+        else:                          # in a line: the same crossing, one behind the other
+            pts, delay, _ = _crossing_walk(ctx, s_m, angle, side, speed, arrive + i * spacing / speed)
+            people.append(_person(pts, speed, delay))
     return people
 
 

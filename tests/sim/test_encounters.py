@@ -1,0 +1,74 @@
+"""The encounter suite: every family draws valid, repeatable episodes that really meet the robot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim.bench.batch import run_batch, scenario_episode
+from sim.encounters import EVAL_SEED, Family, from_key, key, names, split_of
+from sim.world import World
+from dompi.errors import UserError
+from dompi.planning import Footprint
+from sim.pedestrians import Crowd
+from sim.robot import DiffDriveRobot, RobotParams
+
+
+@pytest.mark.parametrize("family", names())
+def test_every_family_draws_people_inside_the_world_and_clear_of_the_robot(family):
+    for run in range(6):
+        ep = scenario_episode(key(family), EVAL_SEED, run)
+        xmin, ymin, xmax, ymax = ep.static.bounds
+        assert ep.pedestrians, f"{family} run {run}: nobody in it"
+        assert xmin <= ep.goal[0] <= xmax and ymin <= ep.goal[1] <= ymax
+        world = World(ep.static, DiffDriveRobot(RobotParams(), *ep.start), Crowd(ep.pedestrians),
+                      Footprint())
+        assert world.static_clearance > 0.2, f"{family} run {run}: the robot starts in a wall"
+        assert world.ped_gaps.min() > 0.3, f"{family} run {run}: a person starts on the robot"
+        for p in ep.pedestrians:
+            x, y = p.waypoints[0]
+            assert xmin < x < xmax and ymin < y < ymax, f"{family} run {run}: {p} starts outside"
+            assert p.start_delay_s >= 0.0 and p.speed_mps >= 0.0
+        assert ep.meta["family"] == family and ep.meta["free_path_s"] > 0
+
+
+def test_episodes_repeat_for_a_seed_and_differ_between_runs_and_families():
+    a = scenario_episode(key("crossing"), EVAL_SEED, 3)
+    b = scenario_episode(key("crossing"), EVAL_SEED, 3)
+    c = scenario_episode(key("crossing"), EVAL_SEED, 4)
+    d = scenario_episode(key("head_on"), EVAL_SEED, 3)
+    assert np.array_equal(a.pedestrians[0].waypoints, b.pedestrians[0].waypoints)
+    assert a.static.bounds == b.static.bounds
+    assert not np.array_equal(a.pedestrians[0].waypoints, c.pedestrians[0].waypoints)
+    assert a.meta != d.meta or not np.array_equal(a.route, d.route)
+
+
+def test_the_split_rule_and_the_kinds_of_people():
+    assert split_of(0) == "dev" and split_of(EVAL_SEED - 1) == "dev" and split_of(EVAL_SEED) == "eval"
+    reactive = from_key(key("head_on", "reactive"))
+    assert reactive.people == "reactive" and reactive.family == "head_on"
+    ep = reactive.episode(EVAL_SEED, np.random.default_rng(0))
+    assert all(p.reactive for p in ep.pedestrians)
+    assert not any(p.reactive for p in Family("head_on").episode(EVAL_SEED, np.random.default_rng(0)).pedestrians)
+    with pytest.raises(UserError, match="unknown encounter family 'head_in'.*head_on"):
+        Family("head_in")
+    with pytest.raises(UserError, match="unknown kind of people"):
+        Family("head_on", "polite")
+
+
+def test_a_robot_that_ignores_people_meets_them_in_the_families_that_cross_its_way():
+    """The timing is the suite's point: pure pursuit (no safety layer) must hit them."""
+    families = ["crossing", "head_on", "emergence", "group"]
+    eps = run_batch([key(f) for f in families], ["pure_pursuit"], 10, EVAL_SEED, workers=1,
+                    tracks="none", progress=False)
+    for f in families:
+        hits = [e["collision"] for e in eps if e["scenario"] == f]
+        assert sum(hits) >= 8, f"{f}: pure pursuit collided in only {sum(hits)} of 10"
+
+
+def test_an_aisle_emergence_is_hidden_until_the_robot_is_close():
+    """The person waits in a cross-aisle behind the shelf end: first sight comes late."""
+    eps = run_batch([key("emergence")], ["pure_pursuit"], 6, EVAL_SEED, workers=1,
+                    tracks="none", progress=False)
+    late = [e["first_sight_s"] for e in eps if e["first_sight_s"] is not None and e["first_sight_s"] > 1.0]
+    assert len(late) >= 5, [e["first_sight_s"] for e in eps]
