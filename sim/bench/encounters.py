@@ -25,9 +25,12 @@ QUICK_RUNS = 8
 
 
 def default_planner() -> str:
+    """The variant the planner service runs (planner.service.variant)."""
     from dompi.config import load
 
-    return (load().raw.get("planner") or {}).get("service", {}).get("variant", "do_mppi_long_plus")
+    from services.planner.params import PlannerParams
+
+    return load().section("planner", PlannerParams).service.variant
 
 
 def severity(e: dict) -> tuple:

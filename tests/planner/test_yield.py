@@ -1,0 +1,149 @@
+"""do_mppi_yield's parts on constructed scenes: the contact cost, speed-scaled radii, the escape
+samples and the lane shift."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dompi.msgs import Track
+from services.planner.lane import LaneShift
+from services.planner.mppi.critics import DynamicObstaclesCritic
+from services.planner.mppi.critics.dynamic_obstacles import growth, predict
+from services.planner.mppi.optimizer import Optimizer
+from services.planner.params import DynamicObstaclesParams, LaneParams
+from services.planner.reference_path import straight_line
+
+from helpers import critic_data, params
+
+T, DT = 50, 0.05
+
+
+def rollout(speed: float, T: int = T) -> tuple[np.ndarray, np.ndarray]:
+    """A straight rollout along +x at ``speed``, and its controls."""
+    t = np.arange(1, T + 1) * DT
+    traj = np.stack([speed * t, np.zeros(T), np.zeros(T)], -1)
+    controls = np.zeros((T, 2))
+    controls[:, 0] = speed
+    return traj, controls
+
+
+def walker_towards(x0: float, speed: float = 1.2) -> tuple[np.ndarray, np.ndarray]:
+    """A person walking down −x from x0 along the robot's line: centres M×T×2 and radii."""
+    t = np.arange(1, T + 1) * DT
+    centres = np.stack([x0 - speed * t, np.zeros(T)], -1)[None]
+    return centres.astype(np.float32), np.full((1, T), 0.4, np.float32)
+
+
+def score(p, speeds, obstacles, radii, grow=None, tau=None):
+    trajs, ctrls = zip(*(rollout(v) for v in speeds))
+    data = critic_data(np.array(trajs), np.array(ctrls), obstacles=obstacles, radii=radii)
+    data.obstacle_growth, data.obstacle_tau = grow, tau
+    DynamicObstaclesCritic(p, 100000.0).score(data)
+    return data.costs
+
+
+def test_counting_steps_inside_prefers_rushing_through_counting_from_contact_does_not():
+    centres, radii = walker_towards(2.0)
+    paper = DynamicObstaclesParams()
+    stop, back, rush = score(paper, [0.0, -0.1, 0.8], centres, radii)
+    assert rush < stop, "the paper's per-step count: driving through them fastest looks best"
+    yield_ = DynamicObstaclesParams(collision_until_end=True, contact_speed_steps=20.0)
+    stop, back, rush = score(yield_, [0.0, -0.1, 0.8], centres, radii)
+    assert back < stop < rush, "from first contact on: backing off best, driving in worst"
+
+
+def test_the_closing_speed_at_contact_costs_more_the_faster_in():
+    still = np.repeat(np.array([[[1.2, 0.0]]], np.float32), T, axis=1)  # someone standing ahead
+    radii = np.full((1, T), 0.3, np.float32)
+    p = DynamicObstaclesParams(collision_until_end=True, contact_speed_steps=20.0)
+    slow, fast = score(p, [0.3, 0.8], still, radii)
+    assert fast > slow > 0.0
+
+
+def test_speed_scaled_growth_lets_a_slow_rollout_pass_a_person_a_fast_one_may_not():
+    track = Track(id=1, x=0.0, y=0.9, vx=0.3, vy=0.0, radius=0.25, confirmed=True,
+                  covariance=np.diag([0.002, 0.002, 0.04, 0.04]))
+    p = DynamicObstaclesParams(covariance_growth=True, max_growth_m=0.5, speed_scaled=True,
+                               collision_until_end=True)
+    centres, radii = predict([track], (0.0, 0.0), 0.0, T, DT, p)
+    grow, tau = growth([track], (0.0, 0.0), 0.0, T, DT, p)
+    assert radii[0, -1] > radii[0, 0] + 0.3, "the full growth over the 2.5 s horizon"
+    slow, fast = score(p, [0.1, 0.8], centres, radii, grow, tau)
+    assert slow < 1000.0, "over its own stopping time the slow rollout stays clear"
+    assert fast > 100000.0, "the fast one needs longer to stop: the person may be in its way"
+    flat = DynamicObstaclesParams(covariance_growth=True, max_growth_m=0.5, collision_until_end=True)
+    slow_flat, _ = score(flat, [0.1, 0.8], centres, radii)
+    assert slow_flat > 100000.0, "with the growth over the whole horizon it collides"
+
+
+def test_a_standing_track_gets_the_standing_padding_and_no_velocity_growth():
+    standing = Track(id=1, x=2.0, y=0.0, vx=0.05, vy=0.0, radius=0.25, confirmed=True,
+                     covariance=np.diag([0.001, 0.001, 0.09, 0.09]))
+    walking = Track(id=2, x=2.0, y=3.0, vx=1.0, vy=0.0, radius=0.25, confirmed=True,
+                    covariance=np.diag([0.001, 0.001, 0.09, 0.09]))
+    p = DynamicObstaclesParams(speed_scaled=True, standing_padding_m=0.05, padding_m=0.1)
+    grow, _ = growth([standing, walking], (0.0, 0.0), 0.0, T, DT, p)
+    assert np.allclose(grow[0], [0.30, 0.001, 0.0]) and np.allclose(grow[1], [0.35, 0.001, 0.09])
+
+
+def test_the_escape_manoeuvres_are_always_among_the_samples_with_people_near():
+    p = params(optimizer={"samples": 64, "steps": T, "escape_samples": True})
+    opt = Optimizer(p, dynamic=True)
+    esc = opt._escapes()
+    assert esc.shape[1:] == (T, 2) and len(esc) < 64
+    firsts = {(round(float(e[0, 0]), 3), round(float(e[0, 1]), 3)) for e in esc}
+    assert {(0.0, 0.0), (p.limits.v_min_mps, 0.0)} <= firsts
+    assert any(e[0, 1] > 0 for e in esc if e[0, 0] > 0) and any(e[0, 1] < 0 for e in esc if e[0, 0] > 0)
+
+
+def lane(**kw) -> LaneShift:
+    return LaneShift(LaneParams(enabled=True, **kw), half_width_m=0.25)
+
+
+def shift(ls, tracks, pose=(0.0, 0.0)):
+    path = straight_line((0.0, 0.0, 0.0), (10.0, 0.0), 0.05)
+    free = np.full((200, 400), 5.0, np.float32)   # a hall: room everywhere
+    return ls.shift(path[:121], pose, tracks, free, (-2.0, -5.0), 0.05)
+
+
+def test_without_people_the_path_is_as_given():
+    path = straight_line((0.0, 0.0, 0.0), (10.0, 0.0), 0.05)[:121]
+    out = shift(lane(), [])
+    assert np.allclose(out, path)
+
+
+def test_a_person_walking_down_the_path_moves_it_to_one_side_a_group_further():
+    one = [Track(id=1, x=5.0, y=0.2, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    ls = lane()
+    out = shift(ls, one)
+    assert abs(ls.offset) >= 0.5 and np.sign(ls.offset) == -1, "away from their side of the path"
+    assert abs(out[60, 1]) > 0.5 and abs(out[0, 1]) < 0.05, "ramping in from the robot"
+    group = [Track(id=i, x=8.0, y=y, vx=-0.8, vy=0.0, radius=0.25, confirmed=True)
+             for i, y in enumerate([-1.8, -0.9, 0.0, 0.9, 1.8])]
+    lg = lane()
+    shift(lg, group)
+    assert abs(lg.offset) >= 2.5, "round the end of a group walking abreast"
+    assert lg.last_margin.max() >= 0.0
+
+
+def test_someone_standing_leaves_a_narrow_passage_a_walker_would_not():
+    standing = [Track(id=1, x=4.0, y=0.0, vx=0.0, vy=0.0, radius=0.25, confirmed=True)]
+    ls = lane()
+    shift(ls, standing)
+    assert 0.6 <= abs(ls.offset) <= 0.8, "past them with the standing clearance"
+
+
+def test_someone_who_will_cross_the_path_later_slows_the_robot_a_side_step_does_not():
+    # 3.5 m to the side of the path at x = 4, walking across at 1 m/s: at 0.8 m/s the robot
+    # would be there when they are; slower, it is not
+    crosser = [Track(id=1, x=4.0, y=-3.5, vx=0.0, vy=1.0, radius=0.25, confirmed=True)]
+    ls = lane()
+    shift(ls, crosser)
+    assert ls.offset == 0.0, "no side to choose for someone crossing: wait for them"
+    assert ls.pace is not None and ls.pace < 0.8
+    along = [Track(id=1, x=5.0, y=0.2, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    la = lane()
+    shift(la, along)
+    assert la.offset != 0.0 and la.pace == 0.8, "the side step leaves them room: full speed"
