@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import os
+
+# One numba thread per test process (and per process it starts): a parallel region waits for
+# its slowest thread, so on a loaded 2-core machine a descheduled thread stalls every kernel and
+# a lockstep test slows far beyond the load. With one, it slows in proportion to the load.
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import subprocess
 import sys
 import time

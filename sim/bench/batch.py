@@ -135,7 +135,7 @@ def _init_worker(threads: int) -> None:
     """Share the cores between workers: each planner's compiled kernels get their part."""
     import numba
 
-    numba.set_num_threads(threads)
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
 
 
 def _progress(total: int, enabled: bool):
