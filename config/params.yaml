@@ -97,7 +97,7 @@ planner:
     reaction_s: 0.3               #   reaction_s + v / stop_decel_mps2; the band shrinks with speed
     stop_decel_mps2: 1.5
     band_full_speed_mps: 0.8      #   to band_min_fraction of itself at rest
-    band_min_fraction: 0.25
+    band_min_fraction: 0.1
     standing_speed_mps: 0.2       #   a slower track stands: standing_padding_m, no velocity growth
     standing_padding_m: 0.05
   costmap:

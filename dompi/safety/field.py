@@ -167,13 +167,15 @@ def first_contact(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt, 
     At rest from t_stop on, the body is still checked against the circles until ``rest_s``."""
     t_stop = latency + s / beta
     n = int(math.ceil(t_stop / dt)) + 1
-    # a circle the body is already inside blocks only motion that goes deeper into it, as a
-    # return inside the margin does: else a person standing close would hold the robot forever
+    # a circle the body is already inside (or within its growth's reach over the braking)
+    # blocks only motion that goes deeper into it, as a return inside the margin does: else a
+    # person standing close would hold the robot beside them for good. Their own motion towards
+    # the body still counts as deeper.
     inside = np.zeros(cx.shape[0])
     for j in range(cx.shape[0]):
         qx, qy = abs(cx[j]) - hl, abs(cy[j]) - hw
         g0 = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
-        inside[j] = g0 if g0 < 0.0 else 1.0
+        inside[j] = g0 if g0 < cg[j] * t_stop else INF
     n_rest = int(math.ceil(max(rest_s - t_stop, 0.0) / dt))
     for k in range(n + 1 + n_rest):
         t = k * dt if k <= n else t_stop + (k - n) * dt
@@ -191,8 +193,9 @@ def first_contact(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt, 
             lx, ly = c * ox + sn * oy, -sn * ox + c * oy
             qx, qy = abs(lx) - hl, abs(ly) - hw
             gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
-            if inside[j] < 0.0:
-                if gap < inside[j] - INSIDE_TOLERANCE_M:
+            if inside[j] < INF:
+                if gap < min(inside[j], 0.0) - INSIDE_TOLERANCE_M or (
+                        inside[j] >= 0.0 and gap < inside[j] - INSIDE_TOLERANCE_M and gap < cg[j] * t):
                     return t
             elif gap < cg[j] * t:
                 return t

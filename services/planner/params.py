@@ -127,7 +127,7 @@ class DynamicObstaclesParams:
     reaction_s: float = param(0.3, ge=0.0)            # growth over reaction + v / stop_decel
     stop_decel_mps2: float = param(1.5, gt=0.0)
     band_full_speed_mps: float = param(0.8, gt=0.0)   # the band is whole at this speed,
-    band_min_fraction: float = param(0.25, ge=0.0, le=1.0)  # and this share of it at rest
+    band_min_fraction: float = param(0.1, ge=0.0, le=1.0)  # and this share of it at rest
     standing_speed_mps: float = param(0.2, ge=0.0)    # speed_scaled: slower tracks stand: their
     standing_padding_m: float = param(0.05, ge=0.0)   #   padding, and no velocity growth
 

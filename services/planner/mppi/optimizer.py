@@ -82,12 +82,14 @@ class Optimizer:
         self.headings = np.zeros((K, T, 2), dtype=np.float32)
         self.noise: NoiseGenerator | None = None
         self.v_max = self.lim.v_max_mps   # this cycle's top speed
+        self._evading = False             # the last cycle found every sample meeting someone
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator, background_noise: bool = True) -> None:
         o = self.o
         self.nominal = np.zeros((o.steps, 2), dtype=np.float32)
         self.history = np.zeros((SG_HISTORY, 2), dtype=np.float32)
+        self._evading = False
         if self.noise is not None:
             self.noise.close()
         self.noise = NoiseGenerator(o.samples, o.steps, o.v_std_mps, o.w_std_rps, rng,
@@ -101,9 +103,10 @@ class Optimizer:
                controls, trajectories, headings)
 
     def _escapes(self) -> np.ndarray:
-        """Control sequences always among the samples (E×T×2): stop; back off; side-step arcs
-        left and right at two speeds; turn in place. Random perturbations of a nominal that
-        drives on towards a person rarely contain them."""
+        """Control sequences put among the samples once every sample meets someone (E×T×2):
+        stop; back off; side-step arcs left and right at two speeds; turn in place. Random
+        perturbations of a nominal that drives on towards a person rarely contain them. (Always
+        sampled, they made the robot dither between turning left and right near the goal.)"""
         lim, T = self.lim, self.o.steps
         seqs = [(0.0, 0.0), (lim.v_min_mps, 0.0)]
         for v in (0.25 * lim.v_max_mps, 0.5 * lim.v_max_mps):
@@ -127,7 +130,7 @@ class Optimizer:
         self.v_max = self.lim.v_max_mps if v_cap is None else min(max(v_cap, 0.0), self.lim.v_max_mps)
         t0 = time.perf_counter()
         eps = self.noise.take()
-        if o.escape_samples and len(obstacles):
+        if o.escape_samples and len(obstacles) and self._evading:
             esc = self._escapes()
             eps[-len(esc):] = esc - self.nominal[None]    # nominal + ε is the escape itself
         t_noise = time.perf_counter()
@@ -172,6 +175,7 @@ class Optimizer:
         # Every sample meeting a person is no reason to stop in their way: the weights still
         # prefer the samples that meet them least and latest, which is the evasive manoeuvre.
         status = "evading" if costs.min() >= o.collision_cost else "ok"
+        self._evading = status == "evading"   # escapes join the samples from the next cycle
         optimal = self._optimal_rollout(state, velocity, nominal)
         samples = self.trajectories[best].copy()
         self.history = np.vstack([self.history[1:], nominal[:1]])

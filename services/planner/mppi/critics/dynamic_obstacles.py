@@ -21,8 +21,8 @@ Beyond the paper, for the encounters it does not test (each off in the paper's f
   near miss of the body) beats being walked through.
 - ``speed_scaled``: the radius grows with the track's uncertainty only over the time the rollout
   needs to stop from its speed at that step (reaction + v/decel), since it replans long before
-  the rest; and the soft band and its cost shrink with that speed, as an industrial protective
-  field does.
+  the rest; and the soft band shrinks with that speed, as an industrial protective field does,
+  its cost with the square of it.
   Slowly, the robot may pass a standing person closer; fast, it keeps far.
 """
 
@@ -106,6 +106,7 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                 tau_e = min(taus[t], react_s + abs(v) / decel)
                 soft_scale = max(band_min, min(1.0, abs(v) / full_speed))
                 band_t = band * soft_scale
+                soft_scale *= soft_scale   # the cost as the square: harm grows with v²
             hit = -1
             soft = 0.0
             for m in range(M):
