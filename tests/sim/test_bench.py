@@ -110,6 +110,38 @@ def test_bench_scenarios_cli_writes_table_json_and_plots(tmp_path):
     assert (tmp_path / "fig_trajectories.png").stat().st_size > 10_000
 
 
+def test_bench_scenarios_plots_a_scenario_file_outside_the_scenario_folder(tmp_path):
+    """--plot used to fail with "no scenario" for a file given by path: it looked the name up."""
+    own = tmp_path / "my_hall.yaml"
+    own.write_text("name: my hall\nrobot: {start: [0, 0], goal: [4, 0]}\n"
+                   "world: {bounds: [-1, -2, 6, 2]}\n"
+                   "pedestrians: [{start: [3, 1.5], heading_rad: -1.57, speed_mps: 0.5}]\n")
+    plot = tmp_path / "fig.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "dompi", "bench", "scenarios", "--scenario", str(own),
+         "--planner", "pure_pursuit", "--runs", "1", "--plot", str(plot), "--tracks", "none",
+         "--safety", "off", "--no-progress"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "fig_trajectories.png").stat().st_size > 10_000
+
+
+def test_bench_encounters_cli_writes_table_json_and_the_worst_runs(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "dompi", "bench", "encounters", "--family", "crossing", "standing",
+         "--runs", "1", "--split", "dev", "--planner", "pure_pursuit", "--tracks", "none",
+         "--safety", "off", "--out", str(tmp_path / "enc"), "--no-progress"],
+        capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "| crossing | 1 |" in proc.stdout and "dev split (batch seed 0)" in proc.stdout
+    doc = json.loads((tmp_path / "enc.json").read_text())
+    assert doc["command"]["split"] == "dev" and len(doc["episodes"]) == 2
+    assert {r["family"] for r in doc["aggregate"]} == {"crossing", "standing"}
+    assert (tmp_path / "enc_crossing.png").stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, "-m", "dompi", "bench", "encounters", "--family", "head_in"],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "head_on" in bad.stderr
+
+
 def test_bench_scenarios_cli_names_a_bad_scenario_field(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("robot: {start: [0, 0], goal: [3, 0]}\npedestrians: [{start: [1, 1], heading_rad: 0, speed_mps: fast}]\n")
