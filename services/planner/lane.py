@@ -54,12 +54,11 @@ class LaneShift:
                 and not self._crossing(t, xy, h)]
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
+        keep = s <= p.lookahead_m
         if not near:
             self.offset = 0.0
-            pts = xy[s <= p.lookahead_m][None]
-            self.pace = self._pace(pts[0], s[s <= p.lookahead_m], tracks, x, y)
+            self.pace = self._pace(xy[keep], s[keep], tracks, x, y)
             return ahead
-        keep = s <= p.lookahead_m
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
         lateral = o + (e0 - o) * np.clip(1.0 - s[None, keep] / ramp, 0.0, 1.0)       # C×N

@@ -10,7 +10,6 @@ OUT.json (aggregate and every episode) and OUT_<family>.png (each family's worst
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 from pathlib import Path
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..encounters import SPLITS, key, names
-from .batch import _mean, _safety_share, run_batch, scenario_episode
+from .batch import _mean, _safety_share, run_batch, to_json
 from dompi.msgs import SAFETY_LIMITING
 
 QUICK_RUNS = 8
@@ -139,19 +138,12 @@ def run(args) -> int:
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".md").write_text(table + "\n")
-    skip = {"trajectory", "pedestrian_tracks", "planner_step_ms"}
-    doc = {"command": {"family": families, "runs": runs, "split": args.split, "seed": seed,
-                       "people": args.people, "tracks": args.tracks, "planner": planner,
-                       "safety": args.safety},
-           "machine": {"cpu_count": os.cpu_count()}, "aggregate": rows,
-           "episodes": [{k: v for k, v in e.items() if k not in skip} for e in episodes]}
-    out.with_suffix(".json").write_text(json.dumps(doc, indent=1, sort_keys=True, default=float))
+    command = {"family": families, "runs": runs, "split": args.split, "seed": seed,
+               "people": args.people, "tracks": args.tracks, "planner": planner,
+               "safety": args.safety}
+    out.with_suffix(".json").write_text(to_json(episodes, rows, command))
     figures = [] if args.no_plot else plot_worst(episodes, rows, str(out))
     print(f"\nwrote {out.with_suffix('.md')}, {out.with_suffix('.json')}"
           + (f" and {len(figures)} figures ({figures[0]} …)" if figures else ""), file=sys.stderr)
     return 0
 
-
-def episode_of(record: dict):
-    """The episode a record came from (for plots and replays)."""
-    return scenario_episode(record["source"], record["seed"], record["run"])

@@ -83,6 +83,7 @@ class Optimizer:
         self.noise: NoiseGenerator | None = None
         self.v_max = self.lim.v_max_mps   # this cycle's top speed
         self._evading = False             # the last cycle found every sample meeting someone
+        self.escapes = self._escapes() if o.escape_samples else None
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator, background_noise: bool = True) -> None:
@@ -131,7 +132,7 @@ class Optimizer:
         t0 = time.perf_counter()
         eps = self.noise.take()
         if o.escape_samples and len(obstacles) and self._evading:
-            esc = self._escapes()
+            esc = self.escapes
             eps[-len(esc):] = esc - self.nominal[None]    # nominal + ε is the escape itself
         t_noise = time.perf_counter()
         state = np.asarray(state, dtype=np.float64)
