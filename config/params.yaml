@@ -162,6 +162,7 @@ planner:
                                   # services/planner/variants.py); do_mppi is the paper's form,
                                   # mppi has no dynamic critic
     rate_hz: 20.0                 # cmd_vel rate
+    slow_cycle_ms: 50.0           # a cycle over this is logged with its stages and counted
     plan_on_perception: true      # plan at once on fresh tracks; the timer keeps the rest
     numba_threads: 1              # per parallel kernel; 0 = every core. Beside the other services
                                   # one thread is steadier: a parallel region waits for its slowest thread

@@ -62,6 +62,39 @@ class MPPIPlanner:
         if self.optimizer.noise is not None:
             self.optimizer.noise.close()
 
+    def warm_up(self, footprint) -> None:
+        """Plan on made-up scenes that pass every critic's gate (a far goal, the path behind the
+        robot, a crossing and a standing person, every sample blocked), so each compiled kernel
+        is ready before the first real goal: a kernel first met in a live cycle costs 0.3-0.9 s
+        of compilation there, with the robot moving."""
+        from dompi.msgs import Goal, Scan, Track
+
+        def person(i, x, y, vx, vy):
+            return Track(id=i, x=x, y=y, vx=vx, vy=vy, covariance=np.eye(4) * 0.01, confirmed=True)
+
+        now = time.time()
+        open_scan = np.full(800, np.inf, np.float32)
+        open_scan[390:410] = 2.0
+        boxed = np.full(800, 0.45, np.float32)   # an obstacle all round: every sample collides
+        far, near = Goal(x=10.0, y=0.0), Goal(x=0.8, y=0.0, theta=math.pi / 2)
+        scenes = [  # (heading, goal, scan, tracks, cycles): path_align waits for the samples to reach
+            (0.0, far, open_scan, [person(1, 4.0, 1.0, 0.0, -1.0)], 12),
+            (math.pi / 2, far, open_scan, [person(1, 1.2, 0.2, 0.0, 0.0)], 3),
+            (0.0, far, open_scan, [person(i, 0.6, dy, 0.0, 0.0) for i, dy in enumerate((-0.4, 0.0, 0.4))], 3),
+            (0.0, far, boxed, [], 3),
+            (0.0, near, open_scan, [], 3),
+        ]
+        for heading, goal, ranges, tracks, cycles in scenes:
+            self.reset(np.random.default_rng(0))
+            for k in range(cycles):
+                t = now + 0.1 * k
+                pose = np.array([0.0, 0.0, heading])
+                obs = Observation(t=t, pose=pose, velocity=np.array([0.5, 0.0]), goal=goal,
+                                  path=np.zeros((0, 3)), footprint=footprint,
+                                  scan=Scan(stamp=t, ranges=ranges), scan_pose=pose, tracks=tracks)
+                self.plan(obs)
+        self.reset(np.random.default_rng())
+
     def reference_path(self, obs: Observation) -> np.ndarray:
         """The path given in the observation, else A* on the static map, else a straight line."""
         if len(obs.path):

@@ -229,6 +229,7 @@ class ServiceParams:
         "do_mppi", "mppi", "do_mppi_band", "do_mppi_cov", "do_mppi_plus", "do_mppi_long", "do_mppi_long_plus",
         "do_mppi_yield"))
     rate_hz: float = param(20.0, gt=0.0)
+    slow_cycle_ms: float = param(50.0, gt=0.0)        # logged with its stages and counted
     plan_on_perception: bool = param(True)            # also plan the moment fresh tracks (or a scan) arrive
     numba_threads: int = param(1, ge=0)               # threads per parallel kernel (0: every core)
     odom_timeout_s: float = param(0.2, gt=0.0)

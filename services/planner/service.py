@@ -27,6 +27,31 @@ from .params import PlannerParams
 from .variants import VARIANTS, with_variant
 
 
+class CycleStats:
+    """Cycle times since the warm-up: count, how many over the slow limit, p50/p99/max over
+    the last 2000 (a minute and a half at 20 Hz), for ``dompi stats`` and the live bench."""
+
+    def __init__(self, slow_ms: float, keep: int = 2000):
+        self.slow_ms = slow_ms
+        self.recent = np.zeros(keep)
+        self.n = 0
+        self.slow = 0
+        self.max_ms = 0.0
+
+    def add(self, ms: float) -> None:
+        self.recent[self.n % len(self.recent)] = ms
+        self.n += 1
+        self.slow += ms > self.slow_ms
+        self.max_ms = max(self.max_ms, ms)
+
+    def counters(self) -> dict:
+        window = self.recent[:min(self.n, len(self.recent))]
+        p50, p99 = (np.percentile(window, [50, 99]) if self.n else (0.0, 0.0))
+        return {"cycles": self.n, "slow_cycles": self.slow, "slow_cycle_ms": self.slow_ms,
+                "cycle_p50_ms": round(float(p50), 2), "cycle_p99_ms": round(float(p99), 2),
+                "cycle_max_ms": round(self.max_ms, 2)}
+
+
 class PlannerService:
     def __init__(self, node: Node, params: PlannerParams, footprint: Footprint):
         self.node = node
@@ -47,6 +72,8 @@ class PlannerService:
             import numba
             numba.set_num_threads(min(self.p.numba_threads, numba.config.NUMBA_NUM_THREADS))
         self.warm_up()
+        self.cycles = CycleStats(self.p.slow_cycle_ms)
+        node.add_counters("planner", self.cycles.counters)
         node.subscribe("odom", Odometry, self.on_odom)
         node.subscribe("scan", Scan, self.on_scan, depth=2)
         node.subscribe("tracks", Tracks, self.on_tracks, depth=2)
@@ -54,22 +81,8 @@ class PlannerService:
         self.timer = node.timer(1.0 / self.p.rate_hz, self.step)
 
     def warm_up(self) -> None:
-        """Plan once on a made-up scene so every compiled kernel (rollout, critics, path search)
-        is ready before the first real goal: no half-second pause when the robot is told to go."""
-        from dompi.msgs import Track
-
         t0 = time.perf_counter()
-        now = time.time()
-        ranges = np.full(800, np.inf, np.float32)
-        ranges[390:410] = 2.0
-        scan = Scan(stamp=now, ranges=ranges)
-        person = Track(id=1, x=2.0, y=1.0, vx=0.0, vy=-1.0, covariance=np.eye(4) * 0.01, confirmed=True)
-        obs = Observation(t=now, pose=np.zeros(3), velocity=np.zeros(2), goal=Goal(x=3.0, y=0.0),
-                          path=np.zeros((0, 3)), footprint=self.footprint, scan=scan,
-                          scan_pose=np.zeros(3), tracks=[person])
-        for _ in range(3):
-            self.planner.plan(obs)
-        self.planner.reset(np.random.default_rng())
+        self.planner.warm_up(self.footprint)
         self.node.log.info("warmed up in %.2f s", time.perf_counter() - t0)
 
     def on_odom(self, msg: Odometry) -> None:
@@ -127,9 +140,13 @@ class PlannerService:
             scan_pose=scan_pose, tracks=list(self.tracks.tracks) if self.tracks else [])
         cmd = self.planner.plan(obs)
         status = cmd.info.get("status", "ok")
-        if self.planner.last_cycle_ms > 0.5 * 1e3 / self.p.rate_hz:   # over half a period
+        self.cycles.add(self.planner.last_cycle_ms)
+        if self.planner.last_cycle_ms > self.p.slow_cycle_ms:
             last = self.planner.last
             parts = ", ".join(f"{k} {v:.1f}" for k, v in (getattr(last, "timing_ms", None) or {}).items())
+            critics = sorted((getattr(last, "critic_ms", None) or {}).items(), key=lambda kv: -kv[1])[:2]
+            if critics:
+                parts += "; slowest critics " + ", ".join(f"{k} {v:.1f}" for k, v in critics)
             self.node.warn_throttled("slow-cycle", f"slow cycle: {self.planner.last_cycle_ms:.1f} ms "
                                                    f"(costmap {self.planner.last_costmap_ms:.1f}, {parts})")
         if status == "goal reached":
