@@ -4,7 +4,9 @@ Defaults follow the A2 as we run it: 800 beams a revolution at 10 Hz, 0.15–12 
 noise with σ = 1 % of the range, and a small chance that a beam returns nothing. Each beam stops at
 the nearest surface, so occlusion comes for free. Every call draws the same number of random
 values whatever the scene holds, so the noise stream stays aligned between an episode and its
-counterfactual without pedestrians. The revolution is taken at one instant (no motion skew).
+counterfactual without pedestrians. The lockstep bench takes each revolution at one instant
+(no motion skew); :func:`swept_scan` measures it beam by beam along a trajectory, as the head does
+(the real-time sim's RPLIDAR emulator does the same on the wall clock).
 """
 
 from __future__ import annotations
@@ -120,3 +122,26 @@ class LidarModel:
                    range_min=p.range_min_m, range_max=p.range_max_m,
                    ranges=ranges, intensities=intensities)
         return msg, hit
+
+
+def swept_scan(pose_at, stamp: float, static, scan_time: float = 0.1, beams: int = 800,
+               first_beam: int = 400, peds: np.ndarray | None = None) -> Scan:
+    """A noiseless revolution measured one beam after the other, as a clockwise head does: beam
+    ``first_beam`` first, then the one below it, the last at ``stamp``; each beam is cast from
+    ``pose_at(t)`` (x, y, θ of the lidar) at its own time. For tests of motion de-skew."""
+    inc = 2 * math.pi / beams
+    scan = Scan(stamp=stamp, ranges=np.zeros(beams, np.float32), scan_time=scan_time,
+                time_increment=-scan_time / beams, first_beam=first_beam)
+    from dompi.deskew import beam_times
+
+    segments = static.segments.reshape(-1, 4)
+    peds = np.zeros((0, 3)) if peds is None else peds
+    ranges = np.empty(beams)
+    for i, t in enumerate(beam_times(scan)):
+        x, y, th = pose_at(t)
+        d, _ = cast_rays(x, y, np.array([-math.pi + i * inc + th]), segments, static.circle_array, peds)
+        ranges[i] = d[0]
+    ranges[(ranges > 12.0) | (ranges < 0.15)] = np.inf
+    return Scan(stamp=stamp, ranges=ranges.astype(np.float32), scan_time=scan_time,
+                time_increment=-scan_time / beams, first_beam=first_beam,
+                range_min=0.15, range_max=12.0)

@@ -40,6 +40,10 @@ class Scan(Message):
     ``ranges[i]`` is measured at ``angle_min + i * angle_increment`` (radians, counter-clockwise in
     ``frame_id``); a beam with no valid return is ``+inf`` (REP-117 style), NaN is never sent.
     ``intensities`` is empty or one value per beam (RPLIDAR quality, 0–63 in standard scan mode).
+    ``stamp`` is when the last beam was measured. A spinning head measures the beams one after the
+    other: from ``first_beam`` on, each next beam is ``time_increment`` seconds later, at the next
+    index for a positive increment and the previous one (wrapping) for a negative one, as
+    ROS's LaserScan counts them; 0 says the whole scan was taken at ``stamp``.
     """
 
     TOPIC = "scan"
@@ -49,6 +53,8 @@ class Scan(Message):
     angle_min: float = f64(-math.pi, -2 * math.pi, 2 * math.pi)
     angle_increment: float = f64(2 * math.pi / 800, -1.0, 1.0)
     scan_time: float = f64(0.1, 0.0, 10.0)
+    time_increment: float = f64(0.0, -1.0, 1.0)   # s from one beam to the next measured (0: all at stamp)
+    first_beam: int = i64(0, 0, 1 << 20)          # the beam measured first in the revolution
     range_min: float = f64(0.15, 0.0, 1e3)
     range_max: float = f64(12.0, 0.0, 1e3)
     ranges: np.ndarray = array("<f4", (None,), lo=0.0, hi=1e3, allow_inf=True)
@@ -57,6 +63,8 @@ class Scan(Message):
     def _consistency(self):
         if len(self.intensities) not in (0, len(self.ranges)):
             return "intensities must be empty or one per range"
+        if self.first_beam >= max(len(self.ranges), 1):
+            return "first_beam must index a beam"
         if self.range_min > self.range_max:
             return "range_min must not exceed range_max"
         return None

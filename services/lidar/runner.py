@@ -121,8 +121,16 @@ class LidarRunner:
                     raise LidarError(f"no scan data for {self.p.data_timeout_s:g} s")
                 continue
             last_data = now
-            for rev in self._stream.feed(chunk):
-                stamp = time.time()
+            wall = time.time()
+            revs = self._stream.feed(chunk)
+            # stamped with when each revolution's last sample was measured: the samples that
+            # came after it are this many sample periods later (express mode holds a capsule)
+            later = self._stream.pending_samples() + sum(len(r.angle_deg) for r in revs)
+            for rev in revs:
+                later -= len(rev.angle_deg)
                 scan_time = (now - rev_start) if rev_start is not None else 0.0
                 rev_start = now
-                self.on_revolution(rev, stamp, min(max(scan_time, 0.0), 10.0))
+                scan_time = min(max(scan_time, 0.0), 10.0)
+                period = (scan_time / len(rev.angle_deg) if scan_time > 0 and len(rev.angle_deg)
+                          else 0.0)
+                self.on_revolution(rev, wall - later * period, scan_time)

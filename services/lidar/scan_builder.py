@@ -2,10 +2,10 @@
 
 The RPLIDAR measures clockwise from its own 0°; the robot frame is counter-clockwise. Each point
 is placed with the mounting yaw and position, then binned by its robot-frame bearing into evenly
-spaced beams (the nearest return wins a bin). The device's sample grid drifts against the beams
-(the motor is never exactly at its rate), which leaves a bin empty where two samples straddle it;
-such a bin takes the nearer sample within 3/4 of a beam spacing. A bin with no sample that close
-(a real dropout) is +inf."""
+spaced beams (dompi.scan_bins: the nearest return wins a bin, a gap of the drifting sample grid
+is filled from a neighbour, a real dropout is +inf). The scan is stamped when its revolution
+closed (its last sample); ``time_increment`` and ``first_beam`` say when each beam was measured,
+so a consumer can de-skew it with the odometry (dompi.deskew)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,8 @@ import math
 import numpy as np
 
 from dompi.msgs import Scan
+
+from dompi.scan_bins import bin_returns
 
 from .params import LidarParams
 from .stream import Revolution
@@ -35,26 +37,13 @@ class ScanBuilder:
         x = p.mount_x_m + r * np.cos(phi)
         y = p.mount_y_m + r * np.sin(phi)
         rho = np.hypot(x, y)
-        bearing = np.arctan2(y, x)
+        ranges, intensities = bin_returns(rho, np.arctan2(y, x), n, rev.quality[ok])
         inc = 2.0 * math.pi / n
-        f = (bearing + math.pi) / inc
-        primary = np.floor(f + 0.5).astype(np.int64)
-        idx = primary % n
-        ranges = np.full(n, np.inf)
-        np.minimum.at(ranges, idx, rho)
-        # the other neighbouring bin of each sample, if it is empty and the sample close enough
-        other = np.where(f >= primary, primary + 1, primary - 1)
-        near = np.abs(f - other) <= 0.75
-        fill = np.full(n, np.inf)
-        np.minimum.at(fill, other[near] % n, rho[near])
-        ranges = np.where(np.isinf(ranges), fill, ranges)
-        intensities = np.zeros(n, np.float32)
-        hit = np.isfinite(ranges)
-        if hit.any():
-            # the intensity of the point that won each bin
-            order = np.lexsort((rho, idx))
-            first = order[np.concatenate(([True], idx[order][1:] != idx[order][:-1]))]
-            intensities[idx[first]] = rev.quality[ok][first]
+        # the device turns clockwise from its 0°: the first sample's beam was measured first, and
+        # the beams after it in time are the ones below it (ranges run counter-clockwise)
+        first = int(np.floor((p.mount_yaw_rad - math.radians(float(rev.angle_deg[0])) + math.pi) / inc
+                             + 0.5)) % n if len(rev.angle_deg) else 0
         return Scan(stamp=stamp, frame_id=p.frame_id, angle_min=-math.pi, angle_increment=inc,
-                    scan_time=scan_time, range_min=p.range_min_m, range_max=p.range_max_m,
+                    scan_time=scan_time, time_increment=-scan_time / n, first_beam=first,
+                    range_min=p.range_min_m, range_max=p.range_max_m,
                     ranges=ranges.astype(np.float32), intensities=intensities)

@@ -90,6 +90,11 @@ class RevolutionAssembler:
         return Revolution(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]),
                           np.concatenate([p[2] for p in parts]))
 
+    @property
+    def pending(self) -> int:
+        """Samples of the revolution now accumulating (measured after the last one closed)."""
+        return self._n
+
     def reset(self) -> None:
         """A new scan began: whatever was accumulating is not a whole revolution."""
         self._parts, self._n, self._started, self._damaged = [], 0, False, False
@@ -137,6 +142,11 @@ class StandardStream:
         return out
 
 
+    def pending_samples(self) -> int:
+        """Samples received but in no revolution yet (see ExpressStream.pending_samples)."""
+        return self.revs.pending + len(self._buf) // P.NODE_BYTES
+
+
 class ExpressStream:
     """EXPRESS_SCAN (legacy capsuled) mode: 84-byte capsules, each decoded once its successor
     has arrived (the successor's start angle closes the interpolation). Every whole capsule in
@@ -171,6 +181,13 @@ class ExpressStream:
             if good < n:
                 self._resync()
         return out
+
+    def pending_samples(self) -> int:
+        """Samples received but in no revolution yet: the one accumulating, the capsule held for
+        its successor, and the bytes of a capsule not yet whole. The last closed revolution's
+        last sample was measured this many sample periods before the newest byte arrived."""
+        held = P.CAPSULE_SAMPLES if self._prev is not None else 0
+        return self.revs.pending + held + len(self._buf) * P.CAPSULE_SAMPLES // P.CAPSULE_BYTES
 
     def _take(self, start, dist, offset) -> list[Revolution]:
         if self._prev is None:

@@ -20,6 +20,7 @@ import numpy as np
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, Tracks
 from dompi.node import Node, run_service
 from dompi.planning import Footprint, Observation
+from dompi.deskew import deskew
 from dompi.pose_history import PoseHistory
 
 from .do_mppi import MPPIPlanner
@@ -65,6 +66,7 @@ class PlannerService:
         self.tracks: Tracks | None = None
         self.goal: Goal | None = None
         self.history = PoseHistory()
+        self._deskewed = None     # (scan as received, de-skewed, its pose): once per scan
         self.published_path = None
         self._path_published_at = -1e9
         self.reached_logged = False
@@ -133,10 +135,12 @@ class PlannerService:
             self.publish(0.0, 0.0, reason, t0)
             return
         o = self.odom
-        scan_pose = self.history.at(self.scan.stamp)
+        if self._deskewed is None or self._deskewed[0] is not self.scan:
+            self._deskewed = (self.scan, *deskew(self.scan, self.history))
+        _, scan, scan_pose = self._deskewed
         obs = Observation(
             t=now, pose=np.array([o.x, o.y, o.theta]), velocity=np.array([o.v, o.w]),
-            goal=self.goal, path=np.zeros((0, 3)), footprint=self.footprint, scan=self.scan,
+            goal=self.goal, path=np.zeros((0, 3)), footprint=self.footprint, scan=scan,
             scan_pose=scan_pose, tracks=list(self.tracks.tracks) if self.tracks else [])
         cmd = self.planner.plan(obs)
         status = cmd.info.get("status", "ok")

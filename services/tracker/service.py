@@ -1,7 +1,8 @@
 """``python -m services.tracker``: scans in, tracks out, one Tracks message per scan.
 
-The scan is placed in the odom frame with the robot's pose at the scan's stamp (interpolated from
-odom); the published Tracks carries the scan's stamp, so downstream latency is measurable.
+The scan is de-skewed with the odometry (each beam placed with the pose at its own time, then
+seen from the pose at the scan's stamp: dompi.deskew) and placed in the odom frame with that pose;
+the published Tracks carries the scan's stamp, so downstream latency is measurable.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import sys
 
 from dompi.msgs import Odometry, Scan, Tracks
 from dompi.node import Node, run_service
+from dompi.deskew import deskew
 from dompi.pose_history import PoseHistory
 
 from .params import TrackerParams
@@ -56,7 +58,7 @@ class TrackerService:
             self.node.warn_throttled("old-scan", f"scan dropped: stamp {scan.stamp:.3f} is not after "
                                      f"the last one's {self._last_stamp:.3f} ({self.old_scans} so far)")
             return
-        pose = self.history.at(scan.stamp)
+        scan, pose = deskew(scan, self.history)
         if pose is None:
             self.node.warn_throttled("no-odom", "scan dropped: no odometry yet to place it")
             return

@@ -1,0 +1,35 @@
+"""Returns (range, bearing) into a Scan's evenly spaced beams.
+
+Beam i looks along -π + i·2π/n. Each return goes to the beam nearest its bearing (the nearest
+return wins a beam). A sample grid that drifts against the beams (a lidar motor never exactly at
+its rate, or a scan re-expressed from another pose) leaves a beam empty where two returns
+straddle it; such a beam takes the nearer return within 3/4 of a beam spacing. A beam with no
+return that close is +inf (a real dropout)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def bin_returns(rho: np.ndarray, bearing: np.ndarray, n: int,
+                quality: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Ranges (n, float64, +inf where empty) and the winning return's quality (n, float32)."""
+    inc = 2.0 * math.pi / n
+    f = (np.asarray(bearing, np.float64) + math.pi) / inc
+    primary = np.floor(f + 0.5).astype(np.int64)
+    idx = primary % n
+    ranges = np.full(n, np.inf)
+    np.minimum.at(ranges, idx, rho)
+    other = np.where(f >= primary, primary + 1, primary - 1)
+    near = np.abs(f - other) <= 0.75
+    fill = np.full(n, np.inf)
+    np.minimum.at(fill, other[near] % n, rho[near])
+    ranges = np.where(np.isinf(ranges), fill, ranges)
+    intensities = np.zeros(n, np.float32)
+    if quality is not None and np.isfinite(ranges).any() and len(rho):
+        order = np.lexsort((rho, idx))
+        first = order[np.concatenate(([True], idx[order][1:] != idx[order][:-1]))]
+        intensities[idx[first]] = quality[first]
+    return ranges, intensities
