@@ -88,11 +88,6 @@ static void send_fast_frames(chassis_t *c)
     m.counter = c->tx_counter[TX_MOTION]++;
     push(c, CHASSIS_CAN_MOTION_STATE_FRAME_ID, buf, chassis_can_motion_state_pack(buf, &m, sizeof(buf)));
 
-    struct chassis_can_wheel_odometry_t o;
-    o.left_travel = odometry_side_travel_mm(&c->odom, &c->params, 0);
-    o.right_travel = odometry_side_travel_mm(&c->odom, &c->params, 1);
-    push(c, CHASSIS_CAN_WHEEL_ODOMETRY_FRAME_ID, buf, chassis_can_wheel_odometry_pack(buf, &o, sizeof(buf)));
-
     struct chassis_can_imu_t imu;
     memset(&imu, 0, sizeof(imu));
     imu.yaw_rate = to_scaled16(c->yaw.x[1], 1000.0f);
@@ -100,6 +95,13 @@ static void send_fast_frames(chassis_t *c)
     imu.gyro_ok = (faults(c) & FAULT_IMU) == 0u;
     imu.counter = c->tx_counter[TX_IMU]++;
     push(c, CHASSIS_CAN_IMU_FRAME_ID, buf, chassis_can_imu_pack(buf, &imu, sizeof(buf)));
+
+    /* the wheel travel last: the bridge integrates odometry when it arrives, with this
+       period's IMU yaw (sent first) rather than the last period's, 20 ms older */
+    struct chassis_can_wheel_odometry_t o;
+    o.left_travel = odometry_side_travel_mm(&c->odom, &c->params, 0);
+    o.right_travel = odometry_side_travel_mm(&c->odom, &c->params, 1);
+    push(c, CHASSIS_CAN_WHEEL_ODOMETRY_FRAME_ID, buf, chassis_can_wheel_odometry_pack(buf, &o, sizeof(buf)));
 }
 
 /* ---- receive -------------------------------------------------------------------------- */
