@@ -183,6 +183,19 @@ tracker:
     max_extent_m: 1.2             # longer segments are walls
     line_residual_m: 0.015        # long and this straight: a wall
     line_min_length_m: 0.5
+  static_evidence:                # without a map: was the space seen free a moment ago? (free_space.py)
+    enabled: true
+    window_s: 1.5                 # scans remembered
+    min_scans: 5                  # no judgement before this many scans spanning this long (what
+    min_span_s: 1.2               # stood there from the start was never seen elsewhere)
+    min_observations: 6           # point-scan looks before a detection may be called static
+    max_free_fraction: 0.35       # static: at most this share of them saw through it
+    tolerance_m: 0.08             # a return within this + fraction × distance of a point is a hit
+    tolerance_fraction: 0.02
+    free_beams: 2                 # seen free only when the beams this many either side pass it too
+    max_range_m: 10.0
+    drop_after: 3                 # a track that never moved, matched this often in a row to static
+                                  # detections, is structure: dropped
   circle:
     min_radius_m: 0.10
     max_radius_m: 0.60
@@ -201,6 +214,11 @@ tracker:
     max_coast_s: 1.0
     moving_speed_mps: 0.15
     duplicate_distance_m: 0.35
+    motion_window_s: 1.0          # a velocity is reported only once the measured centres of the
+    motion_min_points: 5          # last window (this many at least) moved along a line fit by
+    motion_min_travel_m: 0.2      # this much, or 3 cm per metre of range if more (range noise
+    motion_travel_per_m: 0.03     # grows), over twice their scatter about it, in the filter
+    motion_min_agreement: 0.7     # velocity's direction (cos): jitter and sliding fits stand still
 
 base_bridge:
   can:

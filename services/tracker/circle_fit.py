@@ -27,6 +27,8 @@ class Circle:
     residual_m: float   # RMS distance of the points to the circle
     fitted: bool        # False: the prior radius was used
     occluded: bool = False  # part of the body hidden behind something nearer
+    static: bool = False    # where it stands was never seen free lately (free_space.py)
+    evidence: tuple = (0, 0)  # (hits, frees) behind that judgement
 
 
 @njit(cache=True)

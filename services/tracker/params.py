@@ -49,12 +49,35 @@ class LifecycleParams:
     max_coast_s: float = param(1.0, ge=0.0)           # predicted only, then deleted
     moving_speed_mps: float = param(0.15, ge=0.0)     # slower is reported with zero velocity
     duplicate_distance_m: float = param(0.35, gt=0.0)  # closer detections / tracks are one body
+    motion_window_s: float = param(1.0, gt=0.0)       # the measured centres that show motion
+    motion_min_points: int = param(5, ge=2)           # at least this many of them
+    motion_min_travel_m: float = param(0.2, ge=0.0)   # a velocity is trusted once they moved this far
+    motion_travel_per_m: float = param(0.03, ge=0.0)  # or this much per metre of range, farther
+    motion_min_agreement: float = param(0.7, ge=-1.0, le=1.0)  # cos(filter velocity, travel) at least
+
+
+@dataclass(frozen=True)
+class StaticEvidenceParams:
+    """Free-space memory (free_space.py): static structure found without a map."""
+
+    enabled: bool = param(True)
+    window_s: float = param(1.5, gt=0.0)              # scans remembered
+    min_scans: int = param(5, ge=1)                   # fewer remembered: no judgement yet
+    min_span_s: float = param(1.2, ge=0.0)            # nor before they span this long
+    min_observations: int = param(6, ge=1)           # point-scan looks needed to call it static
+    max_free_fraction: float = param(0.35, ge=0.0, le=1.0)  # of them seen free at most
+    tolerance_m: float = param(0.08, ge=0.0)          # a return this close to the point is a hit
+    free_beams: int = param(2, ge=1)                  # seen free: this many beams each side pass it too
+    tolerance_fraction: float = param(0.02, ge=0.0)   # and this much of its distance more
+    max_range_m: float = param(10.0, gt=0.0)          # beyond, a beam with no return proves nothing
+    drop_after: int = param(3, ge=1)                  # static detections in a row drop a never-moving track
 
 
 @dataclass(frozen=True)
 class TrackerParams:
     segmentation: SegmentationParams = param(SegmentationParams())
     static_rejection: StaticRejectionParams = param(StaticRejectionParams())
+    static_evidence: StaticEvidenceParams = param(StaticEvidenceParams())
     circle: CircleParams = param(CircleParams())
     filter: FilterParams = param(FilterParams())
     lifecycle: LifecycleParams = param(LifecycleParams())

@@ -28,6 +28,7 @@ from dompi.msgs import Scan, Track
 from .circle_fit import Circle, fit_circle
 from .params import TrackerParams
 from .segmentation import segment
+from .free_space import FreeSpaceMemory
 from .static_rejection import MapFilter, reject_static
 
 _FAR = 1e6  # the cost of an impossible pairing: finite, so the solver never sees an all-inf row
@@ -43,7 +44,12 @@ class _Track:
     last_hit: float
     hits: int = 1
     history: deque = field(default_factory=lambda: deque(maxlen=16))
+    seen: deque = field(default_factory=lambda: deque(maxlen=64))    # measured (t, x, y)
     confirmed: bool = False
+    moved: bool = False       # its velocity was trusted once (it showed motion)
+    static_run: int = 0       # static detections met in a row
+    moving_run: int = 0       # scans in a row its velocity was trusted
+    evidence: deque = field(default_factory=lambda: deque(maxlen=10))   # its detections' (hits, frees)
 
 
 def load_params() -> TrackerParams:
@@ -54,9 +60,11 @@ class Tracker:
     def __init__(self, params: TrackerParams | None = None, static_map: OccupancyGrid | None = None):
         self.p = params or load_params()
         self.map_filter = MapFilter(static_map) if static_map is not None else None
+        self.memory = FreeSpaceMemory(self.p.static_evidence) if self.p.static_evidence.enabled else None
         self.tracks: list[_Track] = []
         self.next_id = 1
         self.last_stamp: float | None = None
+        self._origin = (0.0, 0.0)      # where the lidar was for the scan being folded in
 
     # ------------------------------------------------------------------ detection
 
@@ -81,6 +89,11 @@ class Tracker:
                 else:
                     j += 1
             i += 1
+        if self.memory is not None:
+            for c, g in zip(circles, groups):
+                if self.memory.ready:
+                    c.evidence = self.memory.evidence(g)
+                    c.static = self.memory.judge(*c.evidence)
         return circles
 
     # ------------------------------------------------------------------ filter
@@ -140,6 +153,7 @@ class Tracker:
     def update(self, scan: Scan, pose, stamp: float | None = None) -> list[Track]:
         """Fold in one scan taken at ``pose`` (odom frame); returns the tracks to publish."""
         stamp = scan.stamp if stamp is None else stamp
+        self._origin = (float(pose[0]), float(pose[1]))
         dt = 0.0 if self.last_stamp is None else stamp - self.last_stamp
         self.last_stamp = stamp
         self._predict(dt)
@@ -152,14 +166,20 @@ class Tracker:
             t.last_hit = stamp
             t.hits += 1
             t.history.append(stamp)
+            t.seen.append((stamp, d.x, d.y))
+            t.static_run = t.static_run + 1 if d.static else 0
+            t.evidence.append(d.evidence)
             # the radius: a running mean, its variance from the spread
             w = 0.2
             t.radius_var = (1 - w) * t.radius_var + w * (d.radius - t.radius) ** 2
             t.radius = (1 - w) * t.radius + w * d.radius
         for j in unmatched_dets:
             d = detections[j]
+            if d.static:           # structure, not a body: no track starts on it
+                continue
             t = _Track(self.next_id, self._new_filter(d), d.radius, 0.01, stamp, stamp)
             t.history.append(stamp)
+            t.seen.append((stamp, d.x, d.y))
             self.next_id += 1
             self.tracks.append(t)
         scan_period = scan.scan_time if scan.scan_time > 0 else 0.1
@@ -172,8 +192,12 @@ class Tracker:
             coast = stamp - t.last_hit
             if coast > lc.max_coast_s or (not t.confirmed and coast > window_s):
                 continue
+            if not t.moved and t.static_run >= self.p.static_evidence.drop_after:
+                continue           # never moved, and meets only structure: it is structure
             alive.append(t)
         self.tracks = self._without_duplicates(alive)
+        if self.memory is not None:
+            self.memory.add(scan, pose)
         return [self._message(t, stamp) for t in self.tracks]
 
     def _without_duplicates(self, tracks: list[_Track]) -> list[_Track]:
@@ -185,10 +209,54 @@ class Tracker:
                 keep.append(t)
         return sorted(keep, key=lambda t: t.id)
 
+    def _on_structure(self, t: _Track) -> bool:
+        """Its last detections, pooled, stood where the scans never saw through: a body that
+        moves steps into space seen empty a moment before; a fit sliding along a wall or round
+        a box corner does not, whatever the single detection's count says."""
+        if self.memory is None or not t.evidence:
+            return False
+        hits = sum(h for h, _ in t.evidence)
+        frees = sum(f for _, f in t.evidence)
+        return self.memory.judge(hits, frees)
+
+    def _shows_motion(self, t: _Track, vx: float, vy: float, stamp: float) -> bool:
+        """The filter's velocity is trusted once the measured centres of the last
+        ``motion_window_s`` show it: a straight-line fit of position against time over at least
+        ``motion_min_points`` of them moves ``motion_min_travel_m`` (or ``motion_travel_per_m``
+        per metre of range, farther, where the range noise is larger) across their span, more than
+        twice the scatter about the fit, in the filter velocity's direction. A static object's
+        fit slides back and forth as the view changes (range noise, corners turning in and out
+        of sight, a first detection from few points) and does not get there; a person walking
+        at 1 m/s does within four scans."""
+        lc = self.p.lifecycle
+        pts = np.array([(tt, px, py) for tt, px, py in t.seen if stamp - tt <= lc.motion_window_s + 1e-9])
+        if len(pts) < lc.motion_min_points:
+            return False
+        tc = pts[:, 0] - pts[:, 0].mean()
+        span = float(tc.max() - tc.min())
+        denom = float(tc @ tc)
+        if span <= 0.0 or denom <= 0.0:
+            return False
+        xy = pts[:, 1:] - pts[:, 1:].mean(axis=0)
+        v = (tc @ xy) / denom                                   # least-squares velocity
+        travel = float(np.hypot(*v)) * span
+        scatter = float(np.sqrt(((xy - tc[:, None] * v) ** 2).sum(axis=1).mean()))
+        far = math.hypot(pts[-1, 1] - self._origin[0], pts[-1, 2] - self._origin[1])
+        need = max(lc.motion_min_travel_m, lc.motion_travel_per_m * far)   # range noise grows
+        if travel < need or travel < 2.0 * scatter:
+            return False
+        return (v[0] * vx + v[1] * vy) / (np.hypot(*v) * math.hypot(vx, vy)) >= lc.motion_min_agreement
+
     def _message(self, t: _Track, stamp: float) -> Track:
         x, vx, y, vy = t.kf.x
-        if math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps:
-            vx = vy = 0.0  # standing still: not reported as moving
+        if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
+                or self._on_structure(t) or not self._shows_motion(t, vx, vy, stamp)):
+            vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
+        else:
+            t.moving_run += 1
+            t.moved |= t.moving_run >= 3       # shown to move for three scans running
+        if vx == 0.0 and vy == 0.0:
+            t.moving_run = 0
         P = t.kf.P
         order = [0, 2, 1, 3]  # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),

@@ -172,6 +172,34 @@ def cmd_pub(v: str, w: str, duration_s: str = "1e9", name: str = "cmd_pub") -> N
     node.spin()
 
 
+def slalom_driver(duration_s: str = "10", v: str = "0.8", w: str = "1.5", swing_s: str = "1.2") -> None:
+    """As the planner (its name, so the bridge takes its commands): v forward while turning +w for
+    swing_s/2, then -w and +w by turns for swing_s each, for ``duration_s``; then zero. Prints
+    ``driving WALLTIME`` and ``stopped WALLTIME``."""
+    from dompi.msgs import CmdVel
+
+    node = Node("planner")
+    state = {"t0": None, "stopped": False}
+
+    def tick() -> None:
+        now = time.time()
+        if state["t0"] is None:
+            state["t0"] = now
+            print(f"driving {now:.6f}", flush=True)
+        t = now - state["t0"]
+        if t >= float(duration_s):
+            node.publish("cmd_vel", CmdVel(v=0.0, w=0.0))
+            if not state["stopped"]:
+                state["stopped"] = True
+                print(f"stopped {now:.6f}", flush=True)
+            return
+        phase = int((t + float(swing_s) / 2) // float(swing_s))
+        node.publish("cmd_vel", CmdVel(v=float(v), w=float(w) if phase % 2 == 0 else -float(w)))
+
+    node.timer(0.05, tick)
+    node.spin()
+
+
 def scan_pub(schedule: str) -> None:
     """Scans at 10 Hz following ``schedule``, phases ``kind:seconds`` joined by commas: ``room``
     (a 6 m round room, valid), ``zeros`` (every beam 0, below range_min), ``inf`` (no return at
@@ -214,4 +242,4 @@ if __name__ == "__main__":
     role, *args = sys.argv[1:]
     {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
      "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub,
-     "scan_pub": scan_pub}[role](*args)
+     "scan_pub": scan_pub, "slalom_driver": slalom_driver}[role](*args)

@@ -134,7 +134,7 @@ def test_a_person_who_stops_keeps_their_id_and_is_not_reported_moving():
 
 
 def test_a_track_coasts_then_dies():
-    frames = [[(4.0, 0.0, 0.3)] for _ in range(10)] + [[] for _ in range(15)]
+    frames = [[(4.0, -1.0 + 0.1 * k, 0.3)] for k in range(10)] + [[] for _ in range(15)]
     history = run_tracker(frames, noise=0.0)
     assert history[12] and history[12][0].id == history[9][0].id, "coasting keeps the track"
     assert history[-1] == [], "after max_coast_s without a hit the track is deleted"
@@ -146,3 +146,21 @@ def test_no_detections_and_garbage_scans_do_not_crash():
     weird = Scan(stamp=1.0, angle_min=-math.pi, angle_increment=INC,
                  ranges=np.full(BEAMS, 0.2, np.float32), scan_time=0.1)
     assert isinstance(tracker.update(weird, POSE), list)
+
+
+def test_a_body_that_never_moved_is_structure_and_starts_no_track():
+    """Without a map, a round thing standing where it was always hit (never seen through) is a
+    pillar: its first track is dropped once that is clear, and no new one starts on it."""
+    frames = [[(4.0, 0.0, 0.3)] for _ in range(30)]
+    history = run_tracker(frames)
+    assert history[2], "at first it is tracked: nothing is known yet"
+    assert all(frame == [] for frame in history[15:])
+
+
+def test_a_person_walking_through_where_the_scans_saw_free_space_is_tracked_moving():
+    frames = [[(4.0, 2.0, 0.2)] for _ in range(20)]                    # a pillar
+    frames += [[(4.0, 2.0, 0.2), (3.0, -2.0 + 0.1 * k, 0.3)] for k in range(20)]   # and a walker
+    history = run_tracker(frames)
+    movers = [t for t in history[-1] if t.confirmed and t.vy > 0.7]
+    assert len(movers) == 1 and abs(movers[0].x - 3.0) < 0.2
+    assert all(math.hypot(t.x - 4.0, t.y - 2.0) > 0.5 for t in history[-1]), "the pillar is no track"

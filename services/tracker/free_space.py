@@ -1,0 +1,74 @@
+"""Was the space where a detection stands seen empty a moment ago? Static structure without a map.
+
+A person stands where the lidar looked through to something farther not long before; a wall, a
+box or a pillar was hit every time it was in view. The last few de-skewed scans are kept with
+their poses; each of a detection's points is looked up in them: a beam (or either neighbour)
+that returned near the point's distance is a *hit*; the beam and ``free_beams`` on either side all
+passing beyond it (or returning nothing) is *free* (so an edge misplaced by a beam or two of
+odometry error is not seen through); a nearer return hides it (no evidence). A detection with
+enough observations and few free ones (``max_free_fraction``) is static: it starts no track; a
+track whose last detections, pooled, are static reports no velocity; and a track that never
+showed motion and keeps meeting only static detections is dropped (tracker.py). The
+visibility test ("was it seen free before?") is the classic ray-casting test for dynamic points;
+it needs no map and holds while the robot drives and turns, as long as the scans are de-skewed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from dompi.msgs import Scan
+
+from .params import StaticEvidenceParams
+
+
+class FreeSpaceMemory:
+    def __init__(self, p: StaticEvidenceParams):
+        self.p = p
+        self.scans: deque[tuple[float, np.ndarray, np.ndarray, float, float]] = deque()
+
+    def add(self, scan: Scan, pose) -> None:
+        """Remember a scan (robot frame at ``pose``, odom) once its detections were judged."""
+        r = np.where(np.isfinite(scan.ranges), scan.ranges, np.inf).astype(np.float64)
+        self.scans.append((scan.stamp, np.asarray(pose, float), r, scan.angle_min, scan.angle_increment))
+        while self.scans and self.scans[0][0] < scan.stamp - self.p.window_s:
+            self.scans.popleft()
+
+    def evidence(self, points: np.ndarray) -> tuple[int, int]:
+        """(hits, frees) over the remembered scans for these odom points (N×2)."""
+        hits = frees = 0
+        p = self.p
+        for _, pose, r, a0, inc in self.scans:
+            n = len(r)
+            dx, dy = points[:, 0] - pose[0], points[:, 1] - pose[1]
+            d = np.hypot(dx, dy)
+            bearing = np.arctan2(dy, dx) - pose[2]
+            i = np.floor(np.remainder(bearing - a0, 2 * math.pi) / inc + 0.5).astype(np.int64)
+            k = p.free_beams
+            near = np.stack([r[(i + j) % n] for j in range(-k, k + 1)])     # (2k+1)×N
+            tol = p.tolerance_m + p.tolerance_fraction * d
+            hit = (np.abs(near[k - 1:k + 2] - d) <= tol).any(axis=0)
+            free = (near > d + tol).all(axis=0) & (d < p.max_range_m)
+            hits += int(hit.sum())
+            frees += int((free & ~hit).sum())
+        return hits, frees
+
+    @property
+    def ready(self) -> bool:
+        """Enough remembered, over long enough, to tell structure from a body. A body that was
+        there from the first scan on was never seen elsewhere: judged too early, a person
+        walking slowly at start-up would be structure until they stepped out of their own
+        footprint."""
+        return (len(self.scans) >= self.p.min_scans
+                and self.scans[-1][0] - self.scans[0][0] >= self.p.min_span_s)
+
+    def judge(self, hits: int, frees: int) -> bool:
+        """Static: enough looks, and almost none of them saw through."""
+        seen = hits + frees
+        return seen >= self.p.min_observations and frees <= self.p.max_free_fraction * seen
+
+    def is_static(self, points: np.ndarray) -> bool:
+        return self.ready and self.judge(*self.evidence(points))
