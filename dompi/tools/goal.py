@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 
-from ..msgs import Goal
+from ..msgs import Goal, LocalPlan
 from . import connect
 
 
@@ -25,8 +25,19 @@ def run(args) -> int:
             print(f"dompi goal: nobody subscribes to {pub.key_expr} after {args.wait:g} s "
                   f"(is the planner running on robot {node.robot}?)", file=sys.stderr)
             return 1
+        replies: list[LocalPlan] = []
+        node.subscribe("local_plan", LocalPlan, replies.append, depth=8)
+        sent = time.time()
         node.publish("goal", goal)
-        time.sleep(0.1)  # let the sample leave before the session closes
+        # the planner's next status says whether it took the goal (a refusal names why)
+        deadline = time.monotonic() + min(args.wait, 1.0)
+        while time.monotonic() < deadline and not any(r.stamp > sent for r in replies):
+            node.dispatch_once(0.02)
+        answer = next((r.status for r in replies if r.stamp > sent), "")
+        if answer.startswith("goal refused"):
+            print(f"dompi goal: refused by the planner: {answer.removeprefix('goal refused: ')}",
+                  file=sys.stderr)
+            return 1
     heading = "any heading" if args.theta is None else f"theta {args.theta:g} rad"
     print(f"goal sent to {node.robot}: x {args.x:g} m, y {args.y:g} m, {heading}, "
           f"tolerance {args.tolerance:g} m")

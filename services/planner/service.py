@@ -28,6 +28,9 @@ from .params import PlannerParams
 from .variants import VARIANTS, with_variant
 
 
+GOAL_FRAMES = ("odom",)    # the frames a goal may be given in: the planner plans in odom
+
+
 class CycleStats:
     """Cycle times since the warm-up: count, how many over the slow limit, p50/p99/max over
     the last 2000 (a minute and a half at 20 Hz), for ``dompi stats`` and the live bench."""
@@ -70,6 +73,7 @@ class PlannerService:
         self.published_path = None
         self._path_published_at = -1e9
         self.reached_logged = False
+        self.refused: str | None = None
         if self.p.numba_threads:
             import numba
             numba.set_num_threads(min(self.p.numba_threads, numba.config.NUMBA_NUM_THREADS))
@@ -108,6 +112,14 @@ class PlannerService:
         self.timer.next_due = time.monotonic() + self.timer.period_s
 
     def on_goal(self, msg: Goal) -> None:
+        if msg.frame_id not in GOAL_FRAMES:
+            # taking it as odom would drive somewhere else than meant: refuse, and say so
+            self.goal = None
+            self.refused = (f"goal refused: frame {msg.frame_id!r} is not supported "
+                            f"(goals are in {', '.join(GOAL_FRAMES)}; there is no map frame yet)")
+            self.node.log.warning("%s", self.refused)
+            return
+        self.refused = None
         self.goal = msg
         self.reached_logged = False
         self.planner.reset(np.random.default_rng())
@@ -115,7 +127,7 @@ class PlannerService:
 
     def stale_reason(self, now: float) -> str | None:
         if self.goal is None:
-            return "idle: no goal"
+            return self.refused or "idle: no goal"
         checks = [("odom", self.odom, self.p.odom_timeout_s), ("scan", self.scan, self.p.scan_timeout_s)]
         if self.planner.dynamic:
             checks.append(("tracks", self.tracks, self.p.tracks_timeout_s))

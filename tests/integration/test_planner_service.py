@@ -73,3 +73,26 @@ def test_stale_odometry_gives_a_zero_command_and_the_reason(spawn):
     finally:
         plan.close()
         watcher.close()
+
+
+def test_a_goal_in_a_frame_the_planner_does_not_plan_in_is_refused_and_said_so(spawn):
+    watcher, seen = watch_status(spawn)
+    base = spawn("kinematic_base")
+    plan = planner(spawn)
+    try:
+        assert wait_until(lambda: "idle: no goal" in seen, 30), plan.stderr()
+        goal = spawn("goal", "1.0", "0.0", "--frame", "map", cli=True)
+        assert goal.popen.wait(20) == 1, goal.stdout()
+        err = [ln for ln in goal.stderr().splitlines() if ln.startswith("dompi goal:")]
+        assert err == ["dompi goal: refused by the planner: frame 'map' is not supported "
+                       "(goals are in odom; there is no map frame yet)"], goal.stderr()
+        assert "Traceback" not in goal.stderr()
+        assert wait_until(lambda: seen and seen[-1].startswith("goal refused"), 5), seen[-3:]
+        time.sleep(0.5)
+        assert max(abs(p["v"]) for p in poses(base)) < 1e-6, "a refused goal moves nothing"
+        ok = spawn("goal", "1.0", "0.0", cli=True)           # an odom goal after it is taken
+        assert ok.popen.wait(20) == 0, ok.stderr()
+        assert wait_until(lambda: "goal reached" in seen, 20), (seen[-5:], plan.stderr())
+    finally:
+        plan.close()
+        watcher.close()
