@@ -41,7 +41,8 @@ sim:
     mount_yaw_rad: 0.0
   service:                        # python -m sim: the world on the wall clock (dompi up --sim)
     scenario: crossing_walk       # a name in sim/scenarios/ or a YAML path
-    seed: 0                       # which episode of the scenario
+    seed: 0                       # the batch seed and the run: which episode of the scenario,
+    run: 0                        # the same one the lockstep bench draws for them
     step_hz: 100.0
     truth_hz: 20.0
     chassis: tcp:127.0.0.1:5760   # the simulated chassis' SLCAN adapter (tcp:HOST:PORT or pty:PATH)

@@ -22,7 +22,17 @@ from dompi.errors import UserError
 from .pedestrians import PedestrianSpec
 from .world import Box, Circle, StaticWorld, wall
 
+SCENARIO_STREAM = 0   # the drawing's random stream of an episode (sim/bench/episode.py STREAMS)
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
+
+
+class Draws:
+    """``draw(seed, run)`` for anything with ``episode(seed, rng)`` (a scenario file, a family)."""
+
+    def draw(self, seed: int, run: int) -> "Episode":
+        """Episode ``run`` under batch seed ``seed``: the lockstep bench's and the live sim's
+        (``dompi up --seed S --run R``) are the same drawing, so their results line up."""
+        return self.episode(seed, np.random.default_rng([seed, run, SCENARIO_STREAM]))
 
 Draw = Callable[[np.random.Generator], float]
 
@@ -134,7 +144,7 @@ def _point(value, where: str, source: str, dims: tuple[int, ...]) -> list[Draw]:
 
 
 @dataclass
-class Scenario:
+class Scenario(Draws):
     """A parsed scenario file; :meth:`episode` draws one concrete episode from it."""
 
     name: str
@@ -144,6 +154,7 @@ class Scenario:
 
     def episode(self, seed: int, rng: np.random.Generator) -> Episode:
         return Episode(name=self.name, seed=seed, **self._build(rng))
+
 
 
 def load(name_or_path: str | Path) -> Scenario:

@@ -41,7 +41,7 @@ class SimService:
         self.node = node
         self.p = p
         scenario = load_scenario(p.scenario)
-        self.episode = scenario.episode(p.seed, np.random.default_rng([p.seed, 0]))
+        self.episode = scenario.draw(p.seed, p.run)
         self.chassis = SimulatedChassis(seed=p.seed)
         self.rt = RealTimeWorld(self.episode, cfg.robot, self.chassis, p.hold_until_goal)
         self.emulator = RplidarEmulator(WorldLidar(self.rt, cfg.lidar, p.seed),
@@ -55,7 +55,7 @@ class SimService:
         except OSError as exc:
             raise UserError(f"cannot serve the simulated devices: {exc}") from None
         self.chassis.start()
-        node.log.info("scenario %s (seed %d): chassis on %s, RPLIDAR on %s", scenario.name, p.seed,
+        node.log.info("scenario %s (seed %d, run %d): chassis on %s, RPLIDAR on %s", scenario.name, p.seed, p.run,
                       chassis_url, lidar_url)
         self._dt = 1.0 / p.step_hz
         self._truth_every = max(1, round(p.step_hz / p.truth_hz))
@@ -103,10 +103,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m sim", description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", help="override sim.service.scenario (a name or a YAML file)")
     ap.add_argument("--seed", type=int, help="override sim.service.seed")
+    ap.add_argument("--run", type=int, help="override sim.service.run")
     args = ap.parse_args(argv)
 
     def adjust(cfg: EpisodeConfig) -> EpisodeConfig:
-        changes = {k: v for k, v in (("scenario", args.scenario), ("seed", args.seed)) if v is not None}
+        changes = {k: v for k, v in (("scenario", args.scenario), ("seed", args.seed), ("run", args.run)) if v is not None}
         return dataclasses.replace(cfg, service=dataclasses.replace(cfg.service, **changes)) if changes else cfg
 
     return run_service("sim", "sim", EpisodeConfig, SimService, adjust)

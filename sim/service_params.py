@@ -10,7 +10,8 @@ from dompi.config import param
 @dataclass(frozen=True)
 class SimServiceParams:
     scenario: str = param("crossing_walk")      # a name in sim/scenarios/ or a YAML path
-    seed: int = param(0, ge=0)                  # which episode of the scenario
+    seed: int = param(0, ge=0)                  # the batch seed and the run: the episode
+    run: int = param(0, ge=0)                   # the lockstep bench draws for the same two
     step_hz: float = param(100.0, gt=0.0)       # world steps per second
     truth_hz: float = param(20.0, gt=0.0)       # sim/truth publications
     chassis: str = param("tcp:127.0.0.1:5760")  # the simulated chassis' SLCAN: tcp:HOST:PORT or pty:PATH

@@ -94,14 +94,20 @@ _COORD = _within(-1e6, 1e6, "m")          # the bounds every pose field of a mes
 _HEADING = _within(-1e3, 1e3, "rad")
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1 (got {value})")
-    return value
+def _int_at_least(lo: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"must be at least {lo} (got {value})")
+        return value
+    return parse
+
+
+_positive_int = _int_at_least(1)
+_nonneg_int = _int_at_least(0)
 
 
 def _encounter_families() -> list[str]:
@@ -203,7 +209,9 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--sim", action="store_true", help="the simulator stands in for the devices (default)")
     where.add_argument("--hardware", action="store_true", help="the robot's real devices from config")
     p.add_argument("--scenario", help="sim scenario (name or YAML file; default sim.service.scenario)")
-    p.add_argument("--seed", type=int, help="which episode of the scenario")
+    p.add_argument("--seed", type=_nonneg_int, help="batch seed of the scenario's episode (default sim.service.seed)")
+    p.add_argument("--run", type=_nonneg_int, help="run of the episode under that seed, as the "
+                                                  "lockstep bench numbers them (default sim.service.run)")
     out = p.add_mutually_exclusive_group()
     out.add_argument("--rerun", metavar="FILE.rrd", help="record the run to a Rerun file")
     out.add_argument("--rerun-spawn", action="store_true", help="show the run in a Rerun viewer")

@@ -31,6 +31,9 @@ class Seen:
     collided: bool = False
     min_gap_m: float = math.inf
     nearest_m: float = math.inf
+    path_m: float = 0.0         # distance the robot travelled (ground truth)
+    trail: list = field(default_factory=list)    # (sim time, x, y, θ, v, w) per truth message
+    people: list = field(default_factory=list)   # their P×5 at each
 
 
 class Monitor:
@@ -53,8 +56,12 @@ class Monitor:
 
     def on_truth(self, m: SimTruth) -> None:
         s = self.seen
+        if s.truth is not None:
+            s.path_m += math.hypot(m.x - s.truth.x, m.y - s.truth.y)
         s.truth = m
         s.collided |= m.collision
+        s.trail.append((m.sim_time, m.x, m.y, m.theta, m.v, m.w))
+        s.people.append(m.pedestrians)
         if len(m.pedestrians):
             p = m.pedestrians
             gaps = rect_circle_distance(m.x, m.y, m.theta, self.half[0], self.half[1], p[:, 0], p[:, 1], p[:, 4])

@@ -72,18 +72,18 @@ class Stack:
             from sim.bench.episode import load_config
             from sim.realtime import OdomFrame
             from sim.scenario import load as load_scenario
-            import numpy as np
-
             svc = load_config().service
             scenario = load_scenario(a.scenario or svc.scenario)
             seed = svc.seed if a.seed is None else a.seed
-            ep = scenario.episode(seed, np.random.default_rng([seed, 0]))
+            run = svc.run if getattr(a, "run", None) is None else a.run
+            ep = scenario.draw(seed, run)
             self.goal = (*OdomFrame(ep.start).goal(ep.goal), ep.goal_tolerance_m)
             self.timeout_s = ep.timeout_s
             self.scenario_name = scenario.name
             self._add("sim", _py("-m", "sim"), DOMPI__SIM__SERVICE__CHASSIS=f"tcp:127.0.0.1:{chassis}",
                       DOMPI__SIM__SERVICE__LIDAR=f"tcp:127.0.0.1:{lidar}",
-                      DOMPI__SIM__SERVICE__SCENARIO=a.scenario or svc.scenario, DOMPI__SIM__SERVICE__SEED=seed)
+                      DOMPI__SIM__SERVICE__SCENARIO=a.scenario or svc.scenario, DOMPI__SIM__SERVICE__SEED=seed,
+                      DOMPI__SIM__SERVICE__RUN=run)
             self._add("lidar", _py("-m", "services.lidar"), LIDAR_PORT=f"socket://127.0.0.1:{lidar}")
             self._add("tracker", _py("-m", "services.tracker"))
             self._add("planner", _py("-m", "services.planner"))
@@ -153,6 +153,29 @@ class Stack:
             if name in self.children:
                 self.children[name].stop()
         self.children["router"].stop()
+
+
+def _planner_cycles(node, stack) -> dict | None:
+    """The planner's cycle-time counters, asked for before the stack stops."""
+    if "planner" not in stack.children:
+        return None
+    try:
+        from ..tools.stats import query_stats
+        stats = query_stats(node.session, stack.robot, "planner") or {}
+    except Exception:       # a planner already gone has no stats; the outcome says None
+        return None
+    return stats.get("planner")
+
+
+def _save_trail(path: Path, seen) -> None:
+    """The ground truth as the run went (sim only), for benches and figures."""
+    if not seen.trail:
+        return
+    import numpy as np
+    people = seen.people
+    same = len({p.shape for p in people}) == 1
+    np.savez_compressed(path, trail=np.array(seen.trail, float),
+                        people=np.stack(people) if same else np.zeros((0, 0, 5)))
 
 
 def run(args) -> int:
@@ -230,6 +253,7 @@ def run(args) -> int:
     finally:
         if tty:
             show_status("")
+        planner_stats = _planner_cycles(node, stack)
         node.close()
         stack.stop()
     s = monitor.seen
@@ -243,7 +267,10 @@ def run(args) -> int:
         "min_distance_m": s.min_gap_m if math.isfinite(s.min_gap_m) else None,
         "restarts": {n: c.restarts for n, c in stack.children.items() if c.restarts},
         "safety_limits": s.safety_limits,        # times the safety layer began to limit
+        "path_length_m": s.path_m if s.truth is not None else None,
+        "planner_cycles": planner_stats,         # after its warm-up: count, slow, p50/p99/max ms
     }
+    _save_trail(stack.run_dir / "truth.npz", s)
     outcome["success"] = bool(reached and not s.collided) if stack.goal else not s.collided
     (stack.run_dir / "outcome.json").write_text(json.dumps(outcome, indent=2))
     if args.json:

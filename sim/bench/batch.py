@@ -37,7 +37,7 @@ def _scenario(name_or_path: str):
 
 def scenario_episode(name_or_path: str, seed: int, run: int):
     """Episode ``run`` of a scenario or family under the batch seed: the same for every planner."""
-    return _scenario(name_or_path).episode(seed, stream(seed, run, "scenario"))
+    return _scenario(name_or_path).draw(seed, run)
 
 
 @functools.lru_cache(maxsize=1)

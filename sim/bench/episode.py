@@ -23,12 +23,12 @@ from dompi.planning import Command, Footprint, Observation
 from ..lidar import LidarModel, LidarParams
 from ..pedestrians import Crowd
 from ..robot import DiffDriveRobot, RobotParams
-from ..scenario import Episode
+from ..scenario import SCENARIO_STREAM, Episode
 from ..service_params import SimServiceParams
 from ..world import World
 from . import metrics
 
-STREAMS = {"scenario": 0, "lidar": 1, "planner": 2, "pedestrians": 3, "tracker": 4}
+STREAMS = {"scenario": SCENARIO_STREAM, "lidar": 1, "planner": 2, "pedestrians": 3, "tracker": 4}
 
 # A command differs from the counterfactual's when either component differs by more than this.
 RESPONSE_DV_MPS = 0.05

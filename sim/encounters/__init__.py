@@ -20,7 +20,7 @@ import yaml
 from dompi.errors import UserError
 
 from ..pedestrians import PedestrianSpec
-from ..scenario import Episode, densify
+from ..scenario import Draws, Episode, densify
 from ..world import StaticWorld
 from .families import BUILDERS, STRAIGHT, Context
 from .layout import draw_layout
@@ -45,7 +45,7 @@ def split_of(seed: int) -> str:
     return "eval" if seed >= EVAL_SEED else "dev"
 
 
-class Family:
+class Family(Draws):
     """One family as a scenario: ``episode(seed, rng)`` draws one encounter."""
 
     def __init__(self, name: str, people: str = "blind"):

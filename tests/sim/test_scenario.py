@@ -90,3 +90,21 @@ def test_any_file_path_is_accepted(tmp_path):
     assert sc.name == "mine"
     ep = sc.episode(0, np.random.default_rng(0))
     assert np.allclose(ep.route[-1, :2], [3, 0])
+
+
+def test_the_live_sim_and_the_lockstep_bench_draw_the_same_episode_for_a_seed_and_run():
+    """`dompi up --seed S --run R` (sim/service.py) and run R of the lockstep bench under batch
+    seed S (sim/bench/batch.py) are one drawing, so `dompi bench live` compares like with like."""
+    from sim.bench.batch import scenario_episode
+    from sim.bench.episode import stream
+    from sim.scenario import load
+
+    def people(ep):
+        return np.concatenate([np.ravel(p.waypoints) for p in ep.pedestrians] +
+                              [[p.speed_mps for p in ep.pedestrians]])
+
+    sc = load("crossing_walk")
+    a = scenario_episode("crossing_walk", 7, 3)
+    np.testing.assert_array_equal(people(a), people(sc.draw(7, 3)))
+    np.testing.assert_array_equal(people(a), people(sc.episode(7, stream(7, 3, "scenario"))))
+    assert not np.array_equal(people(a), people(sc.draw(7, 4)))
