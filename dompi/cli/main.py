@@ -110,6 +110,11 @@ _positive_int = _int_at_least(1)
 _nonneg_int = _int_at_least(0)
 
 
+def _scenario_names() -> list[str]:
+    from pathlib import Path
+    return sorted(p.stem for p in (Path(__file__).parents[2] / "sim" / "scenarios").glob("*.yaml"))
+
+
 def _encounter_families() -> list[str]:
     """The family names, read from the file alone: no simulator import for `dompi --help`."""
     from pathlib import Path
@@ -295,6 +300,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plot", action="store_true", help="no figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.encounters", absolute=True))
+
+    p = bsub.add_parser("live", help="whole dompi up episodes beside the lockstep bench",
+                        description="Run each scenario's episodes as users run the robot: a "
+                                    "whole `dompi up --sim` per episode (router, sim, lidar, "
+                                    "tracker, planner and base bridge as processes, wall clock, "
+                                    "no map, the service's planner), scored from the sim's ground "
+                                    "truth; then the same episodes (same batch seed and runs) in "
+                                    "the lockstep simulator. Writes OUT.md, OUT.json and "
+                                    "OUT_run0.png. Scenarios: " + ", ".join(_scenario_names()) + ".")
+    p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE",
+                   help="default: static same_direction_slow crossing_fast crossing_walk")
+    p.add_argument("--runs", type=_positive_int, default=10, help="episodes per scenario (default 10)")
+    p.add_argument("--split", default="eval", choices=["dev", "eval"],
+                   help="dev: batch seed 0, to look at; eval (default): seed 10^6, to report")
+    p.add_argument("--lockstep", default="tracker", choices=["tracker", "truth", "off"],
+                   help="the lockstep bench beside it, with the tracker (default) or ground-truth tracks")
+    p.add_argument("--episode-timeout", type=_within(0.0, 3600.0, "s"), default=0.0,
+                   help="kill an episode's stack after this long (default: its limit + 90 s)")
+    p.add_argument("--workers", type=int, default=0, help="lockstep worker processes (default: 2)")
+    p.add_argument("--run-dir", help="where each episode's run directory goes (default: a temp dir)")
+    p.add_argument("--out", default="results/bench_live", help="output path without extension")
+    p.add_argument("--no-plot", action="store_true", help="no figure")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_call("sim.bench.live", absolute=True))
 
     p = bsub.add_parser("table", help="the paper's comparison: 4 planners × its scenarios",
                         description="DO-MPPI, MPPI, DWA and MPC over static, same_direction_slow, "

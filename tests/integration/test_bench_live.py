@@ -1,0 +1,37 @@
+"""`dompi bench live`: whole `dompi up --sim` episodes scored from the ground truth, beside the
+lockstep bench on the same drawing. Here one episode of `static` (boxes and a pillar on the way,
+no map given to anyone): the live stack drives it to its goal."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.timeout(420)
+
+
+def test_bench_live_drives_static_to_its_goal_without_a_map_and_puts_lockstep_beside_it(tmp_path):
+    out = tmp_path / "live"
+    r = subprocess.run([sys.executable, "-m", "dompi", "bench", "live", "--scenario", "static",
+                        "--runs", "1", "--split", "dev", "--lockstep", "tracker", "--workers", "1",
+                        "--no-progress", "--no-plot", "--out", str(out), "--run-dir", str(tmp_path / "runs")],
+                       capture_output=True, text=True, timeout=400)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    doc = json.loads(out.with_suffix(".json").read_text())
+    (live,) = doc["live"]
+    assert (live["scenario"], live["seed"], live["run"]) == ("static", 0, 0)
+    assert live["outcome"] == "success", live
+    assert live["collision"] is False and live["path_length_m"] > 9.5
+    cycles = live["planner_cycles"]
+    assert cycles["cycles"] > 100 and cycles["cycle_max_ms"] > 0
+    (lab,) = doc["lockstep"]
+    assert (lab["scenario"], lab["seed"], lab["run"]) == ("static", 0, 0)   # the same drawing
+    row = doc["aggregate"][0]
+    assert row["live"]["success_pct"] == 100.0 and row["lockstep"]["runs"] == 1
+    table = out.with_suffix(".md").read_text()
+    assert "| static | **live** | 1 | **100** |" in table and "lockstep (tracker)" in table
+    # the live run's own record: its outcome and the ground truth's trail
+    assert (tmp_path / "runs" / "static-0-0" / "truth.npz").exists()
