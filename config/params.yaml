@@ -111,6 +111,13 @@ planner:
     moving_speed_mps: 0.2
     track_clear_margin_m: 0.15
   path: {window_points: 100, spacing_m: 0.05}
+  replan:                         # the reference path again, on the local costmap, when structure
+    enabled: true                 # the map did not show (or no map at all) blocks it (replan.py)
+    lookahead_m: 3.0              # the path this far ahead must clear the inscribed radius + margin
+    min_interval_s: 1.0           # at most one search a second
+    target_margin_m: 0.1          # it rejoins the old path where that clears by this much more
+    stall_s: 10.0                 # not this much closer to the goal for this long: status "blocked:"
+    progress_m: 0.3
   lane:                           # beyond the paper (lane.py): which side of people the path runs
     enabled: false
     lookahead_m: 6.0

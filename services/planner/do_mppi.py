@@ -23,6 +23,7 @@ from .mppi.optimizer import Optimizer
 from .params import PlannerParams, load_params
 from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line
+from .replan import Replanner
 
 
 class MPPIPlanner:
@@ -41,6 +42,10 @@ class MPPIPlanner:
         self.optimizer = Optimizer(params, dynamic)
         self.costmap = LocalCostmap(params.costmap)
         self.lane = LaneShift(params.lane, params.footprint.width_m / 2) if params.lane.enabled else None
+        clearance = min(params.footprint.length_m, params.footprint.width_m) / 2 \
+            + params.obstacles.collision_margin_m
+        self.replanner = Replanner(params.replan, clearance, params.path.spacing_m) \
+            if params.replan.enabled else None
         self._scan_stamp = None
         self._path_source = None
         self._window: PathWindow | None = None
@@ -56,6 +61,8 @@ class MPPIPlanner:
         self.last = None
         if self.lane is not None:
             self.lane.reset()
+        if self.replanner is not None:
+            self.replanner.reset()
 
     def close(self) -> None:
         """End the noise worker thread (a planner copy left running would hold it forever)."""
@@ -130,6 +137,14 @@ class MPPIPlanner:
             t_map = time.perf_counter()
             self.costmap.update(obs.scan, obs.scan_pose, obs.tracks, obs.static_map)
             self._scan_stamp = obs.scan.stamp
+            # a path the planner made itself (a line, or A* on the map) is planned again round
+            # structure the scan shows; a path the caller gave is the caller's to change
+            if self.replanner is not None and not len(obs.path):
+                self.replanner.progress(obs.t, goal_distance)
+                detour = self.replanner.check(obs.t, self._window.path, self._window.index,
+                                              (x, y, th), self.costmap, obs.tracks)
+                if detour is not None:
+                    self._window = PathWindow(detour, self.params.path.window_points)
             self.last_costmap_ms = (time.perf_counter() - t_map) * 1e3
         o = self.params.optimizer
         if self.dynamic and obs.tracks:
@@ -158,7 +173,8 @@ class MPPIPlanner:
             obstacle_growth=grow, obstacle_tau=tau, v_cap=v_cap)
         result.predictions = centres
         self.last = result
-        return Command(result.v, result.w, {"status": result.status})
+        blocked = self.replanner.blocked if self.replanner is not None else None
+        return Command(result.v, result.w, {"status": blocked or result.status})
 
 
 class DoMPPI(MPPIPlanner):

@@ -176,6 +176,18 @@ class PathParams:
 
 
 @dataclass(frozen=True)
+class ReplanParams:
+    """The reference path planned again on the local costmap when it runs into structure."""
+
+    enabled: bool = param(True)
+    lookahead_m: float = param(3.0, gt=0.0)           # how far ahead the path is checked
+    min_interval_s: float = param(1.0, ge=0.0)        # at most one search per this
+    target_margin_m: float = param(0.1, ge=0.0)       # the rejoin point clears by this more
+    stall_s: float = param(10.0, gt=0.0)              # no progress this long: "blocked"
+    progress_m: float = param(0.3, gt=0.0)            # what counts as progress
+
+
+@dataclass(frozen=True)
 class DWAParams:
     """The DWA baseline (services/planner/baselines/dwa.py); tuned on `static`, then frozen."""
 
@@ -253,6 +265,7 @@ class PlannerParams:
     dynamic_obstacles: DynamicObstaclesParams = param(DynamicObstaclesParams())
     costmap: CostmapParams = param(CostmapParams())
     path: PathParams = param(PathParams())
+    replan: ReplanParams = param(ReplanParams())
     lane: LaneParams = param(LaneParams())
     footprint: FootprintParams = param(FootprintParams())
     service: ServiceParams = param(ServiceParams())

@@ -1,0 +1,174 @@
+"""The reference path again, around what it did not know: A* on the local costmap.
+
+Without a map the reference path is the straight line to the goal; with one it was planned on
+the map. Either can run into structure only the scan shows (a box on the line, a door that is
+shut). When the path within ``lookahead_m`` ahead comes closer to a lethal cell of the costmap
+than the footprint's inscribed radius plus the margin, the part through the window is planned
+again, on the costmap (Dijkstra over its cells, scipy's compiled graph search, with a premium
+near obstacles so the path keeps to the middle), from the robot to the first point of the old
+path past the blockage that is clear, and joined to the rest of the old path. At most once per
+``min_interval_s``. When there is no way round inside the window, or the robot has not come
+``progress_m`` closer to the goal for ``stall_s``, the planner's status says ``blocked:`` and why.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from .params import ReplanParams
+from .reference_path import resample
+
+_MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1))
+
+
+def grid_path(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: float,
+              coarsen: int = 2) -> list[tuple[int, int]] | None:
+    """Cells (row, col, in ``distance``'s grid) from start to goal keeping ``clearance_m`` from
+    lethal cells (``distance`` is metres to the nearest), or None. Searched on cells ``coarsen``
+    times larger; the start and goal may lie inside the clearance (a robot beside a wall)."""
+    n0, m0 = distance.shape
+    n, m = n0 // coarsen, m0 // coarsen
+    d = distance[:n * coarsen, :m * coarsen].reshape(n, coarsen, m, coarsen).min(axis=(1, 3))
+    s = (min(start_rc[0] // coarsen, n - 1), min(start_rc[1] // coarsen, m - 1))
+    g = (min(goal_rc[0] // coarsen, n - 1), min(goal_rc[1] // coarsen, m - 1))
+    ok = d >= clearance_m
+    ok[s] = ok[g] = True
+    premium = np.clip(1.0 - d / 1.0, 0.0, 1.0)          # up to +100 % within 1 m of obstacles
+    idx = np.arange(n * m).reshape(n, m)
+    rows, cols, weights = [], [], []
+    for dr, dc in _MOVES:
+        r0, r1 = max(0, -dr), n - max(0, dr)
+        c0, c1 = max(0, -dc), m - max(0, dc)
+        a = idx[r0:r1, c0:c1]
+        b = idx[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        both = ok[r0:r1, c0:c1] & ok[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        step = math.hypot(dr, dc) * (1.0 + premium[r0 + dr:r1 + dr, c0 + dc:c1 + dc])
+        rows.append(a[both])
+        cols.append(b[both])
+        weights.append(step[both])
+    graph = coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+                       shape=(n * m, n * m)).tocsr()
+    dist, pred = dijkstra(graph, indices=idx[s], return_predecessors=True)
+    if not np.isfinite(dist[idx[g]]):
+        return None
+    out, k = [], idx[g]
+    while k >= 0:
+        out.append((int(k // m) * coarsen + coarsen // 2, int(k % m) * coarsen + coarsen // 2))
+        k = pred[k]
+    return out[::-1]
+
+
+class Replanner:
+    def __init__(self, p: ReplanParams, clearance_m: float, spacing_m: float):
+        self.p = p
+        self.clearance_m = clearance_m
+        self.spacing_m = spacing_m
+        self.reset()
+
+    def reset(self) -> None:
+        self._last_try = -math.inf
+        self._best_distance = math.inf
+        self._best_at = None
+        self.blocked: str | None = None     # why the robot cannot go on, for the status
+
+    def progress(self, t: float, goal_distance: float) -> None:
+        """The robot's approach to the goal; stalled for ``stall_s`` is said in ``blocked``."""
+        if self._best_at is None or goal_distance < self._best_distance - self.p.progress_m:
+            self._best_distance, self._best_at = goal_distance, t
+            if self.blocked and self.blocked.startswith("blocked: no progress"):
+                self.blocked = None
+        elif t - self._best_at > self.p.stall_s and not self.blocked:
+            self.blocked = (f"blocked: no progress for {t - self._best_at:.0f} s "
+                            f"({goal_distance:.1f} m from the goal)")
+
+    def check(self, t: float, path: np.ndarray, start_index: int, pose, costmap,
+              tracks=()) -> np.ndarray | None:
+        """A new reference path when the one given is blocked ahead by structure, else None.
+        People (the costmap's cells around any track) are the dynamic critic's and the lane's
+        business, not a reason for a new path: they are taken out first."""
+        if costmap.origin is None or len(path) < 2 or t - self._last_try < self.p.min_interval_s:
+            return None
+        costmap = _Structure(costmap, tracks)
+        ahead = path[start_index:start_index + max(2, int(self.p.lookahead_m / self.spacing_m))]
+        d = self._distance(costmap, ahead[:, 0], ahead[:, 1])
+        hit = np.flatnonzero(d < self.clearance_m)
+        if not len(hit):
+            if self.blocked and self.blocked.startswith("blocked: the path"):
+                self.blocked = None
+            return None
+        self._last_try = t
+        first = start_index + int(hit[0])
+        rest = path[first:]
+        d_rest = self._distance(costmap, rest[:, 0], rest[:, 1])
+        inside = self._inside(costmap, rest[:, 0], rest[:, 1])
+        # past the blockage (its first run of too-close points), the first point that is clear
+        free = np.flatnonzero(d_rest >= self.clearance_m)
+        end = int(free[0]) if len(free) else len(rest)
+        clear = np.flatnonzero(inside & (d_rest >= self.clearance_m + self.p.target_margin_m))
+        past = clear[clear >= end]
+        if not len(past):
+            where = rest[0]
+            self.blocked = (f"blocked: the path is shut at ({where[0]:.1f}, {where[1]:.1f}) "
+                            f"and no clear point past it in the local costmap")
+            return None
+        target = first + int(past[0])
+        res = costmap.res
+        cell = lambda x, y: (int((y - costmap.origin[1]) // res), int((x - costmap.origin[0]) // res))
+        cells = grid_path(costmap.distance, res, cell(pose[0], pose[1]),
+                          cell(path[target, 0], path[target, 1]), self.clearance_m)
+        if cells is None:
+            where = path[first]
+            self.blocked = (f"blocked: no way round the obstacle at ({where[0]:.1f}, {where[1]:.1f}) "
+                            f"in the local costmap")
+            return None
+        self.blocked = None
+        pts = np.array([[costmap.origin[0] + (c + 0.5) * res, costmap.origin[1] + (r + 0.5) * res]
+                        for r, c in cells])
+        pts[0] = pose[:2]
+        pts[-1] = path[target, :2]
+        detour = resample(pts[::2] if len(pts) > 4 else pts, self.spacing_m)
+        return np.vstack([detour, path[target + 1:]]).astype(np.float32)
+
+    @staticmethod
+    def _inside(costmap, x, y) -> np.ndarray:
+        c = np.floor((x - costmap.origin[0]) / costmap.res).astype(np.int64)
+        r = np.floor((y - costmap.origin[1]) / costmap.res).astype(np.int64)
+        n = costmap.distance.shape[0]
+        return (r >= 0) & (c >= 0) & (r < n) & (c < n)
+
+    @classmethod
+    def _distance(cls, costmap, x, y) -> np.ndarray:
+        inside = cls._inside(costmap, x, y)
+        out = np.full(len(x), np.inf)
+        c = np.floor((x[inside] - costmap.origin[0]) / costmap.res).astype(np.int64)
+        r = np.floor((y[inside] - costmap.origin[1]) / costmap.res).astype(np.int64)
+        out[inside] = costmap.distance[r, c]
+        return out
+
+
+class _Structure:
+    """The costmap's lethal cells less those around tracked people, as a distance field."""
+
+    def __init__(self, costmap, tracks):
+        from scipy.ndimage import distance_transform_edt
+
+        self.origin, self.res = costmap.origin, costmap.res
+        lethal = costmap.marks.astype(bool)
+        if len(tracks) and lethal.any():
+            n = lethal.shape[0]
+            xs = self.origin[0] + (np.arange(n) + 0.5) * self.res
+            ys = self.origin[1] + (np.arange(n) + 0.5) * self.res
+            for tr in tracks:
+                r = tr.radius + 0.3
+                cs = slice(max(0, int((tr.x - r - self.origin[0]) / self.res)),
+                           max(0, int((tr.x + r - self.origin[0]) / self.res) + 1))
+                rs = slice(max(0, int((tr.y - r - self.origin[1]) / self.res)),
+                           max(0, int((tr.y + r - self.origin[1]) / self.res) + 1))
+                gx, gy = np.meshgrid(xs[cs], ys[rs])
+                lethal[rs, cs] &= np.hypot(gx - tr.x, gy - tr.y) > r
+        self.distance = (distance_transform_edt(~lethal) * self.res).astype(np.float32) if lethal.any() \
+            else np.full(lethal.shape, np.float32(1e3), dtype=np.float32)

@@ -1,0 +1,119 @@
+"""Replanning round structure the reference path did not know (services/planner/replan.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from dompi.msgs import Track
+from services.planner.costmap import LocalCostmap
+from services.planner.params import load_params
+from services.planner.reference_path import straight_line
+from services.planner.replan import Replanner, grid_path
+
+P = load_params()
+CLEARANCE = 0.25 + P.obstacles.collision_margin_m
+
+
+def costmap_with(box=None, wall_x=None):
+    """A local costmap at the origin with a box (x0, y0, x1, y1) or a wall across at x."""
+    cm = LocalCostmap(P.costmap)
+    cm._recenter(0.0, 0.0)
+    n, res = cm.n, cm.res
+    xs = cm.origin[0] + (np.arange(n) + 0.5) * res
+    ys = cm.origin[1] + (np.arange(n) + 0.5) * res
+    gx, gy = np.meshgrid(xs, ys)
+    lethal = np.zeros((n, n), bool)
+    if box is not None:
+        lethal |= (gx >= box[0]) & (gx <= box[2]) & (gy >= box[1]) & (gy <= box[3])
+    if wall_x is not None:
+        lethal |= np.abs(gx - wall_x) < 0.05
+    cm.marks = lethal.astype(np.uint8)
+    from scipy.ndimage import distance_transform_edt
+    cm.distance = (distance_transform_edt(~lethal) * res).astype(np.float32)
+    return cm
+
+
+def clearance_along(cm, path):
+    c = np.floor((path[:, 0] - cm.origin[0]) / cm.res).astype(int)
+    r = np.floor((path[:, 1] - cm.origin[1]) / cm.res).astype(int)
+    inside = (r >= 0) & (c >= 0) & (r < cm.n) & (c < cm.n)
+    return cm.distance[r[inside], c[inside]]
+
+
+def test_a_box_on_the_line_gets_a_detour_that_clears_it_and_rejoins_the_line():
+    cm = costmap_with(box=(1.5, -0.5, 2.5, 0.5))
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    new = rp.check(0.0, line, 0, (0.0, 0.0, 0.0), cm)
+    assert new is not None and rp.blocked is None
+    assert clearance_along(cm, new).min() >= CLEARANCE - cm.res    # the detour keeps clear
+    assert np.hypot(*(new[0, :2] - [0.0, 0.0])) < 0.1                # from the robot
+    assert np.allclose(new[-1, :2], [10.0, 0.0])                      # to the same goal
+    far = new[new[:, 0] > 3.5]
+    assert np.abs(far[:, 1]).max() < 1e-6                             # back on the line past it
+    assert rp.check(0.5, line, 0, (0.0, 0.0, 0.0), cm) is None        # at most once a second
+    assert rp.check(2.0, new, 0, (0.0, 0.0, 0.0), cm) is None         # the detour is not blocked
+
+
+def test_a_person_in_the_costmap_is_no_reason_to_replan():
+    cm = costmap_with(box=(1.8, -0.3, 2.4, 0.3))
+    person = Track(id=1, x=2.1, y=0.0, radius=0.3, covariance=np.eye(4) * 0.01, confirmed=True)
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    assert rp.check(0.0, line, 0, (0.0, 0.0, 0.0), cm, [person]) is None
+    assert rp.blocked is None
+
+
+def test_a_wall_across_the_window_is_blocked_and_says_where():
+    cm = costmap_with(wall_x=2.0)
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    assert rp.check(0.0, line, 0, (0.0, 0.0, 0.0), cm) is None
+    assert rp.blocked is not None and rp.blocked.startswith("blocked:")
+    assert "(1.8, 0.0)" in rp.blocked or "(1.7, 0.0)" in rp.blocked, rp.blocked
+
+
+def test_no_progress_for_a_while_is_blocked_until_it_moves_again():
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    for t in np.arange(0.0, P.replan.stall_s + 1.0, 0.5):
+        rp.progress(float(t), 5.0)
+    assert rp.blocked and rp.blocked.startswith("blocked: no progress")
+    rp.progress(20.0, 4.0)
+    assert rp.blocked is None
+
+
+def test_grid_path_goes_round_and_fails_when_shut():
+    cm = costmap_with(box=(1.5, -1.0, 2.5, 1.0))
+    res = cm.res
+    cell = lambda x, y: (int((y - cm.origin[1]) // res), int((x - cm.origin[0]) // res))
+    cells = grid_path(cm.distance, res, cell(0.0, 0.0), cell(3.5, 0.0), CLEARANCE)
+    assert cells is not None and cells[0][0] == cell(0.0, 0.0)[0] // 2 * 2 + 1
+    shut = costmap_with(wall_x=2.0)
+    assert grid_path(shut.distance, res, cell(0.0, 0.0), cell(3.5, 0.0), CLEARANCE) is None
+
+
+def test_standard_mppi_without_path_or_map_drives_round_the_box_of_static():
+    """The live case in the lockstep bench: no route and no map given, the straight line runs
+    into the block; without replanning the robot stops at it (the issue's mppi run)."""
+    from sim.bench.batch import scenario_episode
+    from sim.bench.episode import load_config, run_episode
+    from sim.bench.registry import make_planner, make_tracks
+
+    class Mapless:
+        def __init__(self, inner):
+            self.inner, self.name = inner, inner.name
+
+        def reset(self, rng):
+            self.inner.reset(rng)
+
+        def plan(self, obs):
+            return self.inner.plan(dataclasses.replace(obs, path=np.zeros((0, 3)), static_map=None))
+
+    episode = scenario_episode("static", 0, 0)
+    result = run_episode(episode, Mapless(make_planner("mppi")), make_tracks("none"), 0, 0,
+                         load_config(), record=False)
+    assert result["outcome"] == "success", (result["outcome"], result["collided_with"])
