@@ -118,6 +118,7 @@ planner:
     target_margin_m: 0.1          # it rejoins the old path where that clears by this much more
     stall_s: 10.0                 # not this much closer to the goal for this long: status "blocked:"
     progress_m: 0.3
+    given_paths: false            # also replan a path the caller gave (the lockstep bench's route)
   lane:                           # beyond the paper (lane.py): which side of people the path runs
     enabled: false
     lookahead_m: 6.0

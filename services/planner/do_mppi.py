@@ -139,7 +139,7 @@ class MPPIPlanner:
             self._scan_stamp = obs.scan.stamp
             # a path the planner made itself (a line, or A* on the map) is planned again round
             # structure the scan shows; a path the caller gave is the caller's to change
-            if self.replanner is not None and not len(obs.path):
+            if self.replanner is not None and (self.params.replan.given_paths or not len(obs.path)):
                 self.replanner.progress(obs.t, goal_distance)
                 detour = self.replanner.check(obs.t, self._window.path, self._window.index,
                                               (x, y, th), self.costmap, obs.tracks)

@@ -185,6 +185,7 @@ class ReplanParams:
     target_margin_m: float = param(0.1, ge=0.0)       # the rejoin point clears by this more
     stall_s: float = param(10.0, gt=0.0)              # no progress this long: "blocked"
     progress_m: float = param(0.3, gt=0.0)            # what counts as progress
+    given_paths: bool = param(False)                  # also a path the caller gave (the bench's route)
 
 
 @dataclass(frozen=True)
