@@ -203,8 +203,6 @@ tracker:
     tolerance_fraction: 0.02
     free_beams: 2                 # seen free only when the beams this many either side pass it too
     max_range_m: 10.0
-    drop_after: 3                 # a track that never moved, matched this often in a row to static
-                                  # detections, is structure: dropped
   circle:
     min_radius_m: 0.10
     max_radius_m: 0.60
@@ -224,8 +222,8 @@ tracker:
     moving_speed_mps: 0.15
     duplicate_distance_m: 0.35
     motion_window_s: 1.0          # a velocity is reported only once the measured centres of the
-    motion_min_points: 5          # last window (this many at least) moved along a line fit by
-    motion_min_travel_m: 0.2      # this much, or 3 cm per metre of range if more (range noise
+    motion_min_points: 3          # last window (this many at least) moved along a line fit by
+    motion_min_travel_m: 0.1      # this much, or 3 cm per metre of range if more (range noise
     motion_travel_per_m: 0.03     # grows), over twice their scatter about it, in the filter
     motion_min_agreement: 0.7     # velocity's direction (cos): jitter and sliding fits stand still
 

@@ -6,9 +6,9 @@ their poses; each of a detection's points is looked up in them: a beam (or eithe
 that returned near the point's distance is a *hit*; the beam and ``free_beams`` on either side all
 passing beyond it (or returning nothing) is *free* (so an edge misplaced by a beam or two of
 odometry error is not seen through); a nearer return hides it (no evidence). A detection with
-enough observations and few free ones (``max_free_fraction``) is static: it starts no track; a
-track whose last detections, pooled, are static reports no velocity; and a track that never
-showed motion and keeps meeting only static detections is dropped (tracker.py). The
+enough observations and few free ones (``max_free_fraction``) is static, and a track whose
+last detections, pooled, are static reports no velocity (tracker.py): it stands, as a pillar
+or a person standing still does, and nothing predicts it walking into the robot's way. The
 visibility test ("was it seen free before?") is the classic ray-casting test for dynamic points;
 it needs no map and holds while the robot drives and turns, as long as the scans are de-skewed.
 """

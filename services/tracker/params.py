@@ -50,8 +50,8 @@ class LifecycleParams:
     moving_speed_mps: float = param(0.15, ge=0.0)     # slower is reported with zero velocity
     duplicate_distance_m: float = param(0.35, gt=0.0)  # closer detections / tracks are one body
     motion_window_s: float = param(1.0, gt=0.0)       # the measured centres that show motion
-    motion_min_points: int = param(5, ge=2)           # at least this many of them
-    motion_min_travel_m: float = param(0.2, ge=0.0)   # a velocity is trusted once they moved this far
+    motion_min_points: int = param(3, ge=2)           # at least this many of them
+    motion_min_travel_m: float = param(0.1, ge=0.0)   # a velocity is trusted once they moved this far
     motion_travel_per_m: float = param(0.03, ge=0.0)  # or this much per metre of range, farther
     motion_min_agreement: float = param(0.7, ge=-1.0, le=1.0)  # cos(filter velocity, travel) at least
 
@@ -70,7 +70,6 @@ class StaticEvidenceParams:
     free_beams: int = param(2, ge=1)                  # seen free: this many beams each side pass it too
     tolerance_fraction: float = param(0.02, ge=0.0)   # and this much of its distance more
     max_range_m: float = param(10.0, gt=0.0)          # beyond, a beam with no return proves nothing
-    drop_after: int = param(3, ge=1)                  # static detections in a row drop a never-moving track
 
 
 @dataclass(frozen=True)

@@ -46,9 +46,7 @@ class _Track:
     history: deque = field(default_factory=lambda: deque(maxlen=16))
     seen: deque = field(default_factory=lambda: deque(maxlen=64))    # measured (t, x, y)
     confirmed: bool = False
-    moved: bool = False       # its velocity was trusted once (it showed motion)
     static_run: int = 0       # static detections met in a row
-    moving_run: int = 0       # scans in a row its velocity was trusted
     evidence: deque = field(default_factory=lambda: deque(maxlen=10))   # its detections' (hits, frees)
 
 
@@ -168,15 +166,13 @@ class Tracker:
             t.history.append(stamp)
             t.seen.append((stamp, d.x, d.y))
             t.static_run = t.static_run + 1 if d.static else 0
-            t.evidence.append(d.evidence)
+            t.evidence.append(d.evidence if self.memory is not None and self.memory.ready else None)
             # the radius: a running mean, its variance from the spread
             w = 0.2
             t.radius_var = (1 - w) * t.radius_var + w * (d.radius - t.radius) ** 2
             t.radius = (1 - w) * t.radius + w * d.radius
         for j in unmatched_dets:
             d = detections[j]
-            if d.static:           # structure, not a body: no track starts on it
-                continue
             t = _Track(self.next_id, self._new_filter(d), d.radius, 0.01, stamp, stamp)
             t.history.append(stamp)
             t.seen.append((stamp, d.x, d.y))
@@ -192,8 +188,6 @@ class Tracker:
             coast = stamp - t.last_hit
             if coast > lc.max_coast_s or (not t.confirmed and coast > window_s):
                 continue
-            if not t.moved and t.static_run >= self.p.static_evidence.drop_after:
-                continue           # never moved, and meets only structure: it is structure
             alive.append(t)
         self.tracks = self._without_duplicates(alive)
         if self.memory is not None:
@@ -213,11 +207,12 @@ class Tracker:
         """Its last detections, pooled, stood where the scans never saw through: a body that
         moves steps into space seen empty a moment before; a fit sliding along a wall or round
         a box corner does not, whatever the single detection's count says."""
-        if self.memory is None or not t.evidence:
-            return False
-        hits = sum(h for h, _ in t.evidence)
-        frees = sum(f for _, f in t.evidence)
-        return self.memory.judge(hits, frees)
+        if self.memory is None or not self.memory.ready:
+            return False           # nothing can be judged yet (the first ``min_span_s``)
+        judged = [e for e in t.evidence if e is not None]
+        if not judged:
+            return True            # met only before the memory could judge: it stands
+        return self.memory.judge(sum(h for h, _ in judged), sum(f for _, f in judged))
 
     def _shows_motion(self, t: _Track, vx: float, vy: float, stamp: float) -> bool:
         """The filter's velocity is trusted once the measured centres of the last
@@ -252,11 +247,6 @@ class Tracker:
         if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
                 or self._on_structure(t) or not self._shows_motion(t, vx, vy, stamp)):
             vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
-        else:
-            t.moving_run += 1
-            t.moved |= t.moving_run >= 3       # shown to move for three scans running
-        if vx == 0.0 and vy == 0.0:
-            t.moving_run = 0
         P = t.kf.P
         order = [0, 2, 1, 3]  # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),

@@ -148,13 +148,14 @@ def test_no_detections_and_garbage_scans_do_not_crash():
     assert isinstance(tracker.update(weird, POSE), list)
 
 
-def test_a_body_that_never_moved_is_structure_and_starts_no_track():
-    """Without a map, a round thing standing where it was always hit (never seen through) is a
-    pillar: its first track is dropped once that is clear, and no new one starts on it."""
-    frames = [[(4.0, 0.0, 0.3)] for _ in range(30)]
-    history = run_tracker(frames)
-    assert history[2], "at first it is tracked: nothing is known yet"
-    assert all(frame == [] for frame in history[15:])
+def test_a_body_that_stands_where_it_was_always_hit_never_gets_a_velocity():
+    """Without a map, a round thing standing where it was always hit (never seen through) is
+    structure, or a person standing: its track stands still whatever its fit's jitter says."""
+    tracker = Tracker()
+    frames = [[(4.0, 0.0, 0.3)] for _ in range(40)]
+    history = run_tracker(frames, tracker=tracker, noise=0.02)
+    assert all(t.vx == 0.0 and t.vy == 0.0 for frame in history for t in frame)
+    assert tracker.memory.ready and tracker.memory.is_static(np.array([[3.72, 0.0], [3.75, 0.1]]))
 
 
 def test_a_person_walking_through_where_the_scans_saw_free_space_is_tracked_moving():
@@ -163,4 +164,5 @@ def test_a_person_walking_through_where_the_scans_saw_free_space_is_tracked_movi
     history = run_tracker(frames)
     movers = [t for t in history[-1] if t.confirmed and t.vy > 0.7]
     assert len(movers) == 1 and abs(movers[0].x - 3.0) < 0.2
-    assert all(math.hypot(t.x - 4.0, t.y - 2.0) > 0.5 for t in history[-1]), "the pillar is no track"
+    pillar = [t for t in history[-1] if math.hypot(t.x - 4.0, t.y - 2.0) < 0.5]
+    assert all(t.vx == 0.0 and t.vy == 0.0 for t in pillar), "the pillar stands"
