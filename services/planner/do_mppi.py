@@ -173,8 +173,10 @@ class MPPIPlanner:
             obstacle_growth=grow, obstacle_tau=tau, v_cap=v_cap)
         result.predictions = centres
         self.last = result
+        # "blocked" says why the robot cannot go on; a stop for collision says more, and wins
         blocked = self.replanner.blocked if self.replanner is not None else None
-        return Command(result.v, result.w, {"status": blocked or result.status})
+        status = result.status if result.status == "all samples collide" else blocked or result.status
+        return Command(result.v, result.w, {"status": status})
 
 
 class DoMPPI(MPPIPlanner):
