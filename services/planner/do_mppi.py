@@ -161,6 +161,12 @@ class MPPIPlanner:
                          np.nan if obs.goal.theta is None else obs.goal.theta], dtype=np.float64)
         origin = self.costmap.origin or (x - 1e6, y - 1e6)
         window = self._window.window(x, y)
+        if len(window) < 2 and goal_distance > self.params.goal.threshold_to_consider_m \
+                and not len(obs.path):
+            # run off the end of its own path (swerved past the goal round a person): nothing
+            # ahead to follow and too far for the goal critics, so plan from here again
+            self._window = PathWindow(self.reference_path(obs), self.params.path.window_points)
+            window = self._window.window(x, y)
         v_cap = None
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
             ahead = self._window.ahead(int(self.params.lane.lookahead_m / self.params.path.spacing_m) + 1)

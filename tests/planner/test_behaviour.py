@@ -113,3 +113,25 @@ def test_the_reference_path_is_planned_once_per_goal_not_per_cycle(planner):
     assert planner._window is window
     planner.plan(observation(goal=Goal(x=3.0, y=1.0)))
     assert planner._window is not window, "a new goal gets a new path"
+
+
+def drive(planner, pose, goal, seconds, dt=0.05):
+    """Closed loop on a unicycle: the planner's commands integrated for ``seconds``."""
+    pose, v = np.array(pose, float), np.zeros(2)
+    for k in range(int(seconds / dt)):
+        cmd = planner.plan(observation(t=1.0 + k * dt, pose=pose.copy(), velocity=v.copy(), goal=goal))
+        if cmd.info["status"] == "goal reached":
+            return pose, True
+        v = np.array([cmd.v, cmd.w])
+        pose += [cmd.v * math.cos(pose[2]) * dt, cmd.v * math.sin(pose[2]) * dt, cmd.w * dt]
+    return pose, False
+
+
+def test_a_robot_carried_past_the_goal_turns_back_to_it(planner):
+    """Swerving round a person can carry the robot past the goal, off the end of its own path
+    and out of the goal critics' range; it must plan again from there and come back."""
+    goal = Goal(x=5.0, y=0.0, tolerance=0.25)
+    planner.plan(observation(goal=goal))                     # the line from (0, 0) to the goal
+    pose, reached = drive(planner, (6.6, 0.9, 0.0), goal, 20.0)
+    assert reached, f"still at {pose.round(2)} after 20 s"
+    assert np.allclose(planner._window.path[-1, :2], [5.0, 0.0])

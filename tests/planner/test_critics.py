@@ -141,10 +141,14 @@ def test_prefer_forward_and_goal_terms():
     PreferForwardCritic(params().prefer_forward).score(data)
     assert data.costs[0] == 0 and math.isclose(data.costs[1], 7.0 * 0.1 * 30 * 0.05, rel_tol=1e-5)
     towards, away = line_traj(0.0, 0.5), line_traj(0.0, -0.5)
-    for dist, active in ((0.8, True), (3.0, False)):
-        data = critic_data(np.stack([towards, away]), goal=(0.8, 0.0, 0.0), goal_distance=dist)
+    ahead = np.array([[0.0, 0.0, 0.0], [0.4, 0.0, 0.0], [0.8, 0.0, 0.0]])
+    # near: on; far with path ahead: the path critics' business; far with the path run out
+    # (one point left, the robot past its end): on again, nothing else pulls to the goal
+    for dist, path, active in ((0.8, ahead, True), (3.0, ahead, False), (3.0, ahead[-1:], True)):
+        data = critic_data(np.stack([towards, away]), goal=(0.8, 0.0, 0.0), goal_distance=dist,
+                           path=path)
         GoalCritic(params().goal).score(data)
-        assert (data.costs[0] < data.costs[1]) if active else not data.costs.any()
+        assert (data.costs[0] < data.costs[1]) if active else not data.costs.any(), (dist, len(path))
     turned = line_traj(0.0, 0.0, yaw=1.0)
     data = critic_data(np.stack([towards, turned]), goal=(0.8, 0.0, 0.0), goal_distance=0.5)
     GoalAngleCritic(params().goal_angle).score(data)

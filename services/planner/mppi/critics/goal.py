@@ -1,4 +1,5 @@
-"""Goal (active within 1.0 m, the paper): weight × mean_t ‖p_t − goal‖ (Nav2 GoalCritic)."""
+"""Goal (active within 1.0 m, the paper, or once the path ahead has run out):
+weight × mean_t ‖p_t − goal‖ (Nav2 GoalCritic)."""
 
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ class GoalCritic(Critic):
     name = "goal"
 
     def score(self, data) -> None:
-        if data.goal_distance > self.p.threshold_to_consider_m:
+        # past the end of the path, nothing else pulls towards the goal: consider it at any range
+        if data.goal_distance > self.p.threshold_to_consider_m and len(data.path) >= 2:
             return
         _score(data.trajectories, data.goal[0], data.goal[1], self.p.weight, data.costs)
