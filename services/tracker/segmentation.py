@@ -2,8 +2,10 @@
 
 A breakpoint falls between neighbouring valid returns farther apart than
 ``gap_base_m + gap_range_factor × range`` (adaptive: beams spread with range), and where more than
-``max_missing`` beams in a row returned nothing. A segment end is flagged occluded when the beam just beyond it returned closer to
-the sensor: something in front hides part of the object, so its visible extent is truncated.
+``max_missing`` beams in a row returned nothing. A segment end is flagged occluded when the beam
+just beyond it returned closer to the sensor: something in front hides part of the object, so its
+visible extent is truncated.
+Segments reaching past ``max_range_m`` are left out whole rather than cut at it.
 """
 
 from __future__ import annotations
@@ -37,8 +39,10 @@ def scan_points(scan: Scan, pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def segment(scan: Scan, pose, p: SegmentationParams) -> list[Segment]:
+    # Segmented on every return, then cut at ``max_range_m``: a segment that runs on past the cut
+    # (a wall going away) is dropped whole, since its visible end is the cut, not the object's,
+    # and slides along it as the robot moves (a phantom walking at the edge of the range).
     pts, r, valid = scan_points(scan, pose)
-    valid &= r <= p.max_range_m
     n = len(r)
     v = np.nonzero(valid)[0]
     if len(v) == 0:
@@ -61,7 +65,7 @@ def segment(scan: Scan, pose, p: SegmentationParams) -> list[Segment]:
     out = []
     for s0, e0 in zip(np.roll(starts, 1), ends):
         idx = v[s0:e0 + 1] if s0 <= e0 else np.concatenate([v[s0:], v[:e0 + 1]])
-        if len(idx) < p.min_points:
+        if len(idx) < p.min_points or r[idx].max() > p.max_range_m:
             continue
         first, last = idx[0], idx[-1]
         before, after = (first - 1) % n, (last + 1) % n

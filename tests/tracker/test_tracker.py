@@ -76,9 +76,18 @@ def test_occlusion_flags_mark_a_partly_hidden_body():
     assert far.occluded_start or far.occluded_end
 
 
+def test_a_wall_running_on_past_the_range_cut_is_no_segment_at_all():
+    # the wall x = 4 is hit from 4 m out to the lidar's 12 m: cut at 10 m its end would be the
+    # cut's, sliding along the wall as the robot moves, so it is left out whole
+    scene = scan_of([(3.0, 0.0, 0.3)], walls=[4.0])
+    cut = segment(scene, POSE, SegmentationParams(max_range_m=10.0))
+    assert len(cut) == 1 and cut[0].ranges.max() < 3.5, "only the body in front of the wall"
+    assert len(segment(scene, POSE, SegmentationParams(max_range_m=12.5))) >= 2, "wall inside"
+
+
 def test_walls_are_rejected_and_people_are_not():
     p = StaticRejectionParams()
-    wall = segment(scan_of(walls=[4.0]), POSE, SegmentationParams())
+    wall = segment(scan_of(walls=[4.0]), POSE, SegmentationParams(max_range_m=12.5))
     assert wall and all(is_wall(s, p) for s in wall)
     person = segment(scan_of([(3.0, 0.0, 0.3)]), POSE, SegmentationParams())
     assert not is_wall(person[0], p)
