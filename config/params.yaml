@@ -194,7 +194,7 @@ tracker:
     line_min_length_m: 0.5
   static_evidence:                # without a map: was the space seen free a moment ago? (free_space.py)
     enabled: true
-    window_s: 1.5                 # scans remembered
+    window_s: 4.0                 # scans remembered (see free_space.py)
     min_scans: 5                  # no judgement before this many scans spanning this long (what
     min_span_s: 1.2               # stood there from the start was never seen elsewhere)
     min_observations: 6           # point-scan looks before a detection may be called static

@@ -11,6 +11,12 @@ last detections, pooled, are static reports no velocity (tracker.py): it stands,
 or a person standing still does, and nothing predicts it walking into the robot's way. The
 visibility test ("was it seen free before?") is the classic ray-casting test for dynamic points;
 it needs no map and holds while the robot drives and turns, as long as the scans are de-skewed.
+
+The memory spans ``window_s`` (4 s), not a moment: a piece of wall coming out from behind a box
+or a pillar as the robot drives by has been hidden for a while, and only looks from before it
+was hidden judge it (with 1.5 s, the live slalom confirmed such pieces "walking" along the wall
+in most drives; with 4 s, none in ten). A long memory is kinder to slow walkers too: a body
+0.6 m across at 0.3 m/s leaves the spot it stands on within 2 s, well inside the window.
 """
 
 from __future__ import annotations

@@ -61,7 +61,7 @@ class StaticEvidenceParams:
     """Free-space memory (free_space.py): static structure found without a map."""
 
     enabled: bool = param(True)
-    window_s: float = param(1.5, gt=0.0)              # scans remembered
+    window_s: float = param(4.0, gt=0.0)              # scans remembered
     min_scans: int = param(5, ge=1)                   # fewer remembered: no judgement yet
     min_span_s: float = param(1.2, ge=0.0)            # nor before they span this long
     min_observations: int = param(6, ge=1)           # point-scan looks needed to call it static

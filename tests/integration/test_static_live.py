@@ -66,9 +66,9 @@ def test_no_confirmed_moving_track_on_static_structure_while_driving_and_turning
         phantoms = {t.id: (round(t.x, 2), round(t.y, 2), round(math.hypot(t.vx, t.vy), 2))
                     for m in during for t in m.tracks
                     if t.confirmed and math.hypot(t.vx, t.vy) > 0.2}
-        # Usually none; about one drive in five a piece of a far wall slides past an occluder
-        # for a few scans. Without de-skew and the free-space test there are dozens a drive.
-        assert len(phantoms) <= 2, f"confirmed moving tracks on static structure: {phantoms}"
+        # Without de-skew and the free-space test there are dozens a drive; with a 1.5 s memory
+        # pieces of wall coming out from behind boxes still "walked" in most drives.
+        assert not phantoms, f"confirmed moving tracks on static structure: {phantoms}"
         print(f"confirmed movers on structure this drive: {phantoms}")
     finally:
         node.close()
