@@ -71,6 +71,8 @@ static void send_system_state(chassis_t *c)
     s.fault_imu = (f & FAULT_IMU) != 0u;
     s.fault_can_rx = (f & FAULT_CAN_RX) != 0u;
     s.fault_watchdog_reset = (f & FAULT_WATCHDOG_RESET) != 0u;
+    s.fault_clock = (f & FAULT_CLOCK) != 0u;
+    s.fault_can_init = (f & FAULT_CAN_INIT) != 0u;
     s.rx_error_count = (uint8_t)(c->counters.rx_malformed & 0xffu);
     s.counter = c->tx_counter[TX_SYSTEM]++;
     uint8_t buf[8];
@@ -171,7 +173,7 @@ static void on_fault_clear(chassis_t *c, const can_frame_t *f, int estop_input)
         malformed(c);
         return;
     }
-    if (m.clear_faults) c->latched_faults &= FAULT_ESTOP;
+    if (m.clear_faults) c->latched_faults &= FAULT_ESTOP | c->board_faults;
     if (m.release_estop && !estop_input) c->latched_faults &= ~FAULT_ESTOP;
     for (int i = 0; i < WHEELS; i++) c->stall_ms[i] = 0u;
     send_system_state(c);
@@ -194,6 +196,12 @@ void chassis_on_frame(chassis_t *c, const can_frame_t *frame, uint32_t now_ms)
 }
 
 /* ---- control tick --------------------------------------------------------------------- */
+
+void chassis_set_board_faults(chassis_t *c, uint32_t present)
+{
+    c->board_faults = present & FAULTS_BOARD;
+    c->latched_faults |= c->board_faults;
+}
 
 static void update_faults(chassis_t *c, const chassis_inputs_t *in, uint32_t dt_ms)
 {
@@ -248,6 +256,7 @@ void chassis_tick(chassis_t *c, const chassis_inputs_t *in, uint32_t now_ms, cha
     yaw_filter_update_wheels(&c->yaw, &c->params, c->measured_w);
 
     int stopped = (faults(c) & (FAULTS_STOPPING | FAULT_COMMAND_TIMEOUT)) != 0u
+                  || (c->board_faults & FAULT_CAN_INIT) != 0u
                   || c->control_mode != CONTROL_MODE_CAN
                   || command_watchdog_expired(&c->watchdog, now_ms, c->params.command_timeout_ms);
     c->motors_enabled = !stopped;

@@ -76,6 +76,7 @@ typedef struct {
     uint32_t gyro_silent_ms;
     float battery_v;
     int estop_button;           /* last sampled physical e-stop: held down, it cannot be released */
+    uint32_t board_faults;      /* FAULTS_BOARD conditions holding now */
     int motors_enabled;
     int ticked;
     uint32_t last_tick_ms;
@@ -89,6 +90,9 @@ void chassis_init(chassis_t *c, const chassis_params_t *params, int watchdog_res
 void chassis_on_frame(chassis_t *c, const can_frame_t *frame, uint32_t now_ms);
 /* The 1 kHz control tick. */
 void chassis_tick(chassis_t *c, const chassis_inputs_t *in, uint32_t now_ms, chassis_outputs_t *out);
+/* The board's conditions holding now (FAULT_CLOCK, FAULT_CAN_INIT): latched, not cleared by a
+ * fault clear while they hold; the motors stay off while CAN is not up. */
+void chassis_set_board_faults(chassis_t *c, uint32_t present);
 /* Next frame to transmit; 0 when none. */
 int chassis_pop_tx(chassis_t *c, can_frame_t *frame);
 void chassis_get_status(const chassis_t *c, chassis_status_t *s);

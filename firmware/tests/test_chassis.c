@@ -272,6 +272,54 @@ static void watchdog_reset_is_reported(void)
     CHECK(st.faults & FAULT_WATCHDOG_RESET);
 }
 
+static void clock_fault_is_reported_and_not_cleared_while_it_holds(void)
+{
+    setup();
+    chassis_set_board_faults(&core, FAULT_CLOCK);      /* HSE dead: the board runs on the HSI */
+    mode(CONTROL_MODE_CAN);
+    drive(0.4f, 0.0f, 300u);
+    command(0.4f, 0.0f);
+    plant_run(&plant, &core, &now, 100u, &in);        /* one SystemState period, undrained */
+    struct chassis_can_system_state_t s;
+    CHECK(last_state(&s) && s.fault_clock == 1u && s.fault_can_init == 0u);
+    chassis_status_t st;
+    chassis_get_status(&core, &st);
+    CHECK(st.motors_enabled);                          /* on the HSI the rest works */
+    uint8_t clear = 0x01u;
+    send(CHASSIS_CAN_FAULT_CLEAR_FRAME_ID, &clear, 1);
+    CHECK(last_state(&s) && s.fault_clock == 1u);      /* still on the HSI: still told */
+    chassis_get_status(&core, &st);
+    CHECK(st.faults & FAULT_CLOCK);
+}
+
+static void can_init_timeout_keeps_the_motors_off_until_the_bus_comes_up(void)
+{
+    setup();
+    chassis_set_board_faults(&core, FAULT_CAN_INIT);   /* bus stuck dominant at power-up */
+    mode(CONTROL_MODE_CAN);                            /* (the frames a test can still inject) */
+    drive(0.4f, 0.0f, 300u);
+    chassis_status_t st;
+    chassis_get_status(&core, &st);
+    CHECK(!st.motors_enabled && (st.faults & FAULT_CAN_INIT));
+    uint8_t clear = 0x01u;
+    send(CHASSIS_CAN_FAULT_CLEAR_FRAME_ID, &clear, 1);
+    chassis_get_status(&core, &st);
+    CHECK(st.faults & FAULT_CAN_INIT);                 /* a clear cannot clear what still holds */
+    chassis_set_board_faults(&core, 0u);               /* the bus appeared */
+    drive(0.4f, 0.0f, 300u);
+    struct chassis_can_system_state_t s;
+    chassis_get_status(&core, &st);
+    CHECK(st.motors_enabled);                          /* goes on as at a normal start */
+    command(0.4f, 0.0f);
+    plant_run(&plant, &core, &now, 100u, &in);
+    CHECK(last_state(&s) && s.fault_can_init == 1u);   /* latched: the late bus is told */
+    send(CHASSIS_CAN_FAULT_CLEAR_FRAME_ID, &clear, 1);
+    CHECK(last_state(&s) && s.fault_can_init == 0u);   /* gone now, so the clear clears it */
+    chassis_set_board_faults(&core, 0xFFFFFFFFu);      /* only board bits are taken */
+    chassis_get_status(&core, &st);
+    CHECK((st.faults & ~(FAULTS_BOARD | FAULT_COMMAND_TIMEOUT)) == 0u);
+}
+
 void test_chassis(void)
 {
     RUN(standby_ignores_motion_commands);
@@ -284,4 +332,6 @@ void test_chassis(void)
     RUN(gyro_loss_and_battery_faults);
     RUN(stalled_wheel_latches_a_fault);
     RUN(watchdog_reset_is_reported);
+    RUN(clock_fault_is_reported_and_not_cleared_while_it_holds);
+    RUN(can_init_timeout_keeps_the_motors_off_until_the_bus_comes_up);
 }

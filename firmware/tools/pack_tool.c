@@ -33,7 +33,8 @@ static int pack(const char *line, uint8_t *out)
         struct chassis_can_system_state_t s;
         F(s, vehicle_state); F(s, control_mode); F(s, battery_voltage);
         F(s, fault_command_timeout); F(s, fault_estop); F(s, fault_battery_low); F(s, fault_motor_stall);
-        F(s, fault_imu); F(s, fault_can_rx); F(s, fault_watchdog_reset); F(s, rx_error_count); F(s, counter);
+        F(s, fault_imu); F(s, fault_can_rx); F(s, fault_watchdog_reset); F(s, fault_clock);
+        F(s, fault_can_init); F(s, rx_error_count); F(s, counter);
         return chassis_can_system_state_pack(out, &s, 8);
     }
     if (strncmp(line, "MotionState ", 12) == 0) {

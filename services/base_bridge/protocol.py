@@ -50,7 +50,7 @@ class Imu:
 Feedback = SystemState | MotionState | WheelTravel | Imu
 
 FAULT_SIGNALS = ("fault_command_timeout", "fault_estop", "fault_battery_low", "fault_motor_stall",
-                 "fault_imu", "fault_can_rx", "fault_watchdog_reset")
+                 "fault_imu", "fault_can_rx", "fault_watchdog_reset", "fault_clock", "fault_can_init")
 
 
 def fault_names(bits: int) -> list[str]:

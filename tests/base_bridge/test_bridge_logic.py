@@ -7,7 +7,7 @@ import pytest
 
 from services.base_bridge.bridge import CAN_ERR_BUSOFF, CAN_ERR_CRTL, BaseBridge
 from services.base_bridge.params import BaseBridgeParams
-from services.base_bridge.protocol import ChassisProtocol
+from services.base_bridge.protocol import ChassisProtocol, fault_names
 
 PROTO = ChassisProtocol()
 DB = PROTO.db
@@ -78,6 +78,15 @@ def test_feedback_becomes_odometry_and_state(bridge):
     assert st.can_link == "ok" and st.control_mode == "can" and st.battery_v == pytest.approx(24.3)
     assert st.fault_bits == (1 << 4) | (1 << 5)
     assert bridge.base_state(1.3).can_link == "silent"     # 0.2 s without feedback
+
+
+def test_the_board_faults_of_the_boot_reach_the_state_by_name(bridge):
+    # firmware/core/faults.h: FAULT_CLOCK bit 7 (DBC bit 39), FAULT_CAN_INIT bit 8 (DBC bit 48)
+    bridge.on_frame(frame("SystemState", control_mode=1, battery_voltage=24.0, fault_clock=1,
+                          fault_can_init=1), 1.0)
+    st = bridge.base_state(1.01)
+    assert st.fault_bits == (1 << 7) | (1 << 8)
+    assert fault_names(st.fault_bits) == ["clock", "can_init"]
 
 
 def test_error_frames_mark_the_link_and_bus_off_asks_for_a_reopen(bridge):
