@@ -11,17 +11,28 @@
 
 #include "can_frame.h"
 
-#define CORE_CLOCK_HZ 168000000u
-#define APB1_CLOCK_HZ 42000000u
+#define HSI_CLOCK_HZ 16000000u      /* the reset clock, and the fallback */
 
-void clock_init(void);                       /* 8 MHz HSE -> PLL -> 168 MHz */
+typedef struct {
+    uint32_t core_hz;                        /* AHB = core = SysTick */
+    uint32_t apb1_hz;                        /* bxCAN, I2C */
+    uint32_t apb2_timer_hz;                  /* TIM1 (PWM) */
+    int fault;                               /* HSE or PLL failed: running on the HSI */
+} clock_info_t;
+
+clock_info_t clock_init(void);               /* 8 MHz HSE -> PLL -> 168 MHz, else the HSI */
+clock_info_t clock_current(void);
 void gpio_set_mode(uint32_t port, unsigned pin, unsigned mode, unsigned af);
 
-void systick_init(void);                     /* 1 kHz */
+void systick_init(uint32_t core_hz);         /* 1 kHz from this core clock */
 uint32_t systick_ms(void);
 int systick_take_tick(void);                 /* 1 once per elapsed millisecond */
+/* 1 once (*reg & mask) == want, 0 when timeout_ms (SysTick) passed first */
+int wait_flags(volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t timeout_ms);
 
-void can_init(void);                         /* 500 kbit/s, filters on our identifiers */
+void can_init(void);                         /* pins, clock and filters: once */
+int can_start(uint32_t apb1_hz);             /* init mode, 500 kbit/s, run: 1 when the bus is up */
+int can_service(uint32_t apb1_hz);           /* from the loop while down: 1 once it is up */
 int can_receive(can_frame_t *frame);         /* from the interrupt-filled ring */
 int can_transmit(const can_frame_t *frame);  /* 0 if all three mailboxes are busy */
 int can_bus_off(void);
@@ -30,7 +41,7 @@ uint32_t can_rx_overruns(void);
 void encoders_init(void);
 void encoders_read(uint16_t counts[4]);
 
-void motors_init(void);
+void motors_init(uint32_t timer_hz);         /* TIM1's clock */
 void motors_apply(const float duty[4], int enable);
 
 int mpu6050_init(void);                      /* 1 when WHO_AM_I answered */
@@ -40,7 +51,7 @@ void battery_init(void);
 float battery_read_v(void);
 
 int iwdg_caused_reset(void);
-void iwdg_start(void);                       /* 100 ms */
+void iwdg_start(uint32_t timeout_ms);        /* started, or its timeout changed (4..4095 ms) */
 void iwdg_feed(void);
 
 void estop_init(void);

@@ -1,14 +1,23 @@
-/* bxCAN1 at 500 kbit/s: APB1 42 MHz ÷ 6 = 7 MHz time quanta, 14 tq a bit (1 + 11 + 2),
- * sample point 85.7 %, SJW 1. Automatic bus-off recovery (ABOM). Received frames go from the
- * FIFO 0 interrupt into a ring so bursts never overrun the three-deep hardware FIFO. */
+/* bxCAN1 at 500 kbit/s: APB1 42 MHz ÷ 6 = 7 MHz time quanta, 14 tq a bit (1 + 11 + 2), sample
+ * point 85.7 %; on the HSI, 16 MHz ÷ 2 = 8 MHz, 16 tq (1 + 13 + 2), 87.5 %. SJW 1. Automatic
+ * bus-off recovery (ABOM). Received frames go from the FIFO 0 interrupt into a ring so bursts
+ * never overrun the three-deep hardware FIFO.
+ *
+ * Init mode is entered and left with bounded waits. bxCAN leaves it only after 11 recessive
+ * bits, so a bus unplugged or stuck dominant at power-up leaves it pending: the hardware goes on
+ * by itself once the bus is free, and can_service() (from the loop) notices; a controller that
+ * never even entered init mode is started again there. */
 #include "board.h"
 #include "chassis_can.h"
 #include "registers.h"
 
 #define RX_RING 32u
+#define INIT_TIMEOUT_MS 10u       /* entering takes a frame at most; leaving 11 bits, 22 µs */
+#define RETRY_TIMEOUT_MS 1u       /* from the loop: a tick or two, not ten */
 
 static can_frame_t ring[RX_RING];
 static volatile uint32_t ring_head, ring_tail, overruns;
+static enum { CAN_DOWN, CAN_LEAVING, CAN_UP } state = CAN_DOWN;
 
 static uint32_t std_filter16(uint32_t id) { return id << 5; }   /* STID[10:0] in bits 15:5 */
 
@@ -19,13 +28,8 @@ void can_init(void)
     gpio_set_mode(GPIOB_BASE, 8u, GPIO_MODE_AF, 9u);
     gpio_set_mode(GPIOB_BASE, 9u, GPIO_MODE_AF, 9u);
 
-    CAN_MCR = (CAN_MCR & ~CAN_MCR_SLEEP) | CAN_MCR_INRQ;
-    while (!(CAN_MSR & CAN_MSR_INAK)) {}
-    CAN_MCR |= CAN_MCR_ABOM | CAN_MCR_TXFP;
-    const uint32_t brp = 6u, ts1 = 11u, ts2 = 2u, sjw = 1u;
-    CAN_BTR = ((sjw - 1u) << 24) | ((ts2 - 1u) << 20) | ((ts1 - 1u) << 16) | (brp - 1u);
-
-    /* bank 0: 16-bit list mode, the four identifiers the chassis obeys, into FIFO 0 */
+    /* bank 0: 16-bit list mode, the four identifiers the chassis obeys, into FIFO 0 (the filters
+     * have their own init bit, FINIT, and need no wait) */
     CAN_FMR |= CAN_FMR_FINIT;
     CAN_FA1R &= ~1u;
     CAN_FS1R &= ~1u;
@@ -38,8 +42,31 @@ void can_init(void)
 
     CAN_IER |= CAN_IER_FMPIE0;
     NVIC_ISER(IRQ_CAN1_RX0 / 32u) = 1u << (IRQ_CAN1_RX0 % 32u);
+}
+
+static int start(uint32_t apb1_hz, uint32_t timeout_ms)
+{
+    CAN_MCR = (CAN_MCR & ~CAN_MCR_SLEEP) | CAN_MCR_INRQ;
+    if (!wait_flags(&CAN_MSR, CAN_MSR_INAK, CAN_MSR_INAK, timeout_ms)) {
+        state = CAN_DOWN;
+        return 0;
+    }
+    CAN_MCR |= CAN_MCR_ABOM | CAN_MCR_TXFP;
+    const uint32_t tq = apb1_hz % (14u * 500000u) == 0u ? 14u : 16u;   /* 42 or 16 MHz */
+    const uint32_t brp = apb1_hz / (tq * 500000u), ts1 = tq - 3u, ts2 = 2u, sjw = 1u;
+    CAN_BTR = ((sjw - 1u) << 24) | ((ts2 - 1u) << 20) | ((ts1 - 1u) << 16) | (brp - 1u);
     CAN_MCR &= ~CAN_MCR_INRQ;
-    while (CAN_MSR & CAN_MSR_INAK) {}
+    state = wait_flags(&CAN_MSR, CAN_MSR_INAK, 0u, timeout_ms) ? CAN_UP : CAN_LEAVING;
+    return state == CAN_UP;
+}
+
+int can_start(uint32_t apb1_hz) { return start(apb1_hz, INIT_TIMEOUT_MS); }
+
+int can_service(uint32_t apb1_hz)
+{
+    if (state == CAN_LEAVING && !(CAN_MSR & CAN_MSR_INAK)) state = CAN_UP;
+    else if (state == CAN_DOWN) (void)start(apb1_hz, RETRY_TIMEOUT_MS);
+    return state == CAN_UP;
 }
 
 void CAN1_RX0_IRQHandler(void)

@@ -1,12 +1,16 @@
-/* TIM1 channels 1..4 drive the four H-bridges at 20 kHz (168 MHz / 8400); PD0..PD3 set each
- * direction, PD4 enables the drivers. Disabled means duty 0 and drivers off (wheels braked). */
+/* TIM1 channels 1..4 drive the four H-bridges at 20 kHz (168 MHz / 8400, or 16 MHz / 800 on the
+ * HSI); PD0..PD3 set each direction, PD4 enables the drivers. Disabled means duty 0 and drivers
+ * off (wheels braked). */
 #include "board.h"
 #include "registers.h"
 
-#define PWM_PERIOD 8400u
+#define PWM_HZ 20000u
 
-void motors_init(void)
+static uint32_t pwm_period = 8400u;
+
+void motors_init(uint32_t timer_hz)
 {
+    pwm_period = timer_hz / PWM_HZ;
     RCC_AHB1ENR |= RCC_AHB1ENR_GPIOD | RCC_AHB1ENR_GPIOE;
     RCC_APB2ENR |= RCC_APB2ENR_TIM1;
     static const unsigned pwm_pins[4] = {9u, 11u, 13u, 14u};
@@ -18,7 +22,7 @@ void motors_init(void)
     GPIO_BSRR(GPIOD_BASE) = 1u << (16u + 4u);            /* drivers off until the first tick */
 
     TIM_PSC(TIM1_BASE) = 0u;
-    TIM_ARR(TIM1_BASE) = PWM_PERIOD - 1u;
+    TIM_ARR(TIM1_BASE) = pwm_period - 1u;
     /* PWM mode 1 with preload on all four channels */
     TIM_CCMR1(TIM1_BASE) = (6u << 4) | (1u << 3) | (6u << 12) | (1u << 11);
     TIM_CCMR2(TIM1_BASE) = (6u << 4) | (1u << 3) | (6u << 12) | (1u << 11);
@@ -38,7 +42,7 @@ void motors_apply(const float duty[4], int enable)
         float mag = reverse ? -d : d;
         if (mag > 1.0f) mag = 1.0f;
         GPIO_BSRR(GPIOD_BASE) = reverse ? (1u << i) : (1u << (16u + i));
-        TIM_CCR(TIM1_BASE, i + 1u) = (uint32_t)(mag * (float)(PWM_PERIOD - 1u));
+        TIM_CCR(TIM1_BASE, i + 1u) = (uint32_t)(mag * (float)(pwm_period - 1u));
     }
     GPIO_BSRR(GPIOD_BASE) = enable ? (1u << 4) : (1u << (16u + 4u));
 }

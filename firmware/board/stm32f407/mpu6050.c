@@ -11,7 +11,7 @@
 #define REG_PWR_MGMT_1   0x6Bu
 #define REG_WHO_AM_I     0x75u
 #define LSB_PER_DPS      65.5f            /* ±500 °/s full scale */
-#define WAIT_LOOPS       2000u            /* ≈ 50 µs at 168 MHz per step */
+#define WAIT_LOOPS       2000u            /* ≈ 50 µs at 168 MHz per step, 0.5 ms on the HSI */
 
 static int wait_sr1(uint32_t bits)
 {
@@ -28,9 +28,10 @@ static void bus_reset(void)
     I2C_CR1 |= I2C_CR1_STOP;
     I2C_CR1 = I2C_CR1_SWRST;
     I2C_CR1 = 0u;
-    I2C_CR2 = APB1_CLOCK_HZ / 1000000u;
-    I2C_CCR = I2C_CCR_FS | (APB1_CLOCK_HZ / (3u * 400000u));
-    I2C_TRISE = APB1_CLOCK_HZ / 1000000u * 300u / 1000u + 1u;
+    uint32_t apb1_hz = clock_current().apb1_hz;          /* 42 MHz, or 16 on the HSI */
+    I2C_CR2 = apb1_hz / 1000000u;
+    I2C_CCR = I2C_CCR_FS | (apb1_hz / (3u * 400000u));
+    I2C_TRISE = apb1_hz / 1000000u * 300u / 1000u + 1u;
     I2C_CR1 = I2C_CR1_PE;
 }
 

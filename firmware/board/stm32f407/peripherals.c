@@ -35,14 +35,22 @@ int iwdg_caused_reset(void)
     return caused;
 }
 
-/* LSI ≈ 32 kHz ÷ 8 = 4 kHz; reload 400 => 100 ms. */
-void iwdg_start(void)
+/* LSI ≈ 32 kHz ÷ 32 = 1 kHz, so the reload is the timeout in ms. Started before the clocks
+ * (the LSI needs nothing else) with a timeout long enough for the bounded bring-up, then
+ * shortened for the loop. It runs from the first write (0xCCCC, reset timeout 512 ms); the
+ * prescaler and reload are written once a previous update has been taken (PVU/RVU clear),
+ * and those waits are bounded too, by SysTick, which must already run. */
+void iwdg_start(uint32_t timeout_ms)
 {
-    IWDG_KR = 0x5555u;
-    IWDG_PR = 1u;
-    IWDG_RLR = 400u;
-    while (IWDG_SR & 3u) {}
+    if (timeout_ms < 4u) timeout_ms = 4u;
+    if (timeout_ms > 4095u) timeout_ms = 4095u;
     IWDG_KR = 0xCCCCu;
+    (void)wait_flags(&IWDG_SR, 3u, 0u, 20u);
+    IWDG_KR = 0x5555u;
+    IWDG_PR = 3u;                                         /* ÷32 */
+    IWDG_RLR = timeout_ms;
+    (void)wait_flags(&IWDG_SR, 3u, 0u, 20u);
+    IWDG_KR = 0xAAAAu;
 }
 
 void iwdg_feed(void) { IWDG_KR = 0xAAAAu; }

@@ -11,9 +11,9 @@ void SysTick_Handler(void)
     pending++;
 }
 
-void systick_init(void)
+void systick_init(uint32_t core_hz)
 {
-    SYST_RVR = CORE_CLOCK_HZ / 1000u - 1u;
+    SYST_RVR = core_hz / 1000u - 1u;
     SYST_CVR = 0u;
     SYST_CSR = (1u << 2) | (1u << 1) | (1u << 0);         /* core clock, interrupt, enable */
 }
