@@ -18,6 +18,7 @@ Typical use::
 
 from __future__ import annotations
 
+import argparse
 import gc
 import json
 import queue
@@ -500,18 +501,34 @@ class Node:
         self.close()
 
 
-def run_service(name: str, section: str, params_cls: type, build: Callable, adjust=None) -> int:
-    """The ``main`` of every service: load its section (a bad file is one line and exit 2),
-    open the node, let ``build(node, params)`` wire the service, spin until a signal."""
+def service_parser(prog: str, description: str) -> argparse.ArgumentParser:
+    """The command line every service shares; a service adds its own options to it."""
+    ap = argparse.ArgumentParser(prog=prog, description=description)
+    ap.add_argument("--check-config", action="store_true",
+                    help="check this service's configuration (file, environment, device "
+                         "addresses) and exit: 0 good, 2 refused with the key named; starts nothing")
+    return ap
+
+
+def run_service(name: str, section: str, params_cls: type, build: Callable, adjust=None,
+                check: Callable | None = None, check_only: bool = False) -> int:
+    """The ``main`` of every service: load its section and ``check(params)`` its device
+    addresses (a bad value is one line and exit 2), then, unless ``check_only``, open the node,
+    let ``build(node, params)`` wire the service, spin until a signal."""
     log = logs.setup(name)
     try:
         cfg = load()
         params = cfg.section(section, params_cls)
+        if adjust is not None:
+            params = adjust(params)
+        if check is not None:
+            check(params)
     except UserError as exc:
         log.error("%s", exc)
         return 2
-    if adjust is not None:
-        params = adjust(params)
+    if check_only:
+        log.debug("configuration good")
+        return 0
     node = Node(name, cfg)
     try:
         build(node, params)

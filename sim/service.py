@@ -7,14 +7,13 @@ odom) at ``truth_hz``. People start walking when the first goal arrives."""
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import time
 
 from dompi.errors import UserError
 from dompi.msgs import Goal
-from dompi.node import Node, run_service
+from dompi.node import Node, run_service, service_parser
 
 from .bench.episode import EpisodeConfig
 from .devices.chassis import SimulatedChassis
@@ -99,8 +98,13 @@ class SimService:
         self.chassis.close()
 
 
+def _check_scenario(cfg: EpisodeConfig) -> None:
+    """The scenario named must load (a missing file or a bad field is refused, not retried)."""
+    load_scenario(cfg.service.scenario)
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m sim", description=__doc__.split("\n\n")[0])
+    ap = service_parser("python -m sim", __doc__.split("\n\n")[0])
     ap.add_argument("--scenario", help="override sim.service.scenario (a name or a YAML file)")
     ap.add_argument("--seed", type=int, help="override sim.service.seed")
     ap.add_argument("--run", type=int, help="override sim.service.run")
@@ -110,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
         changes = {k: v for k, v in (("scenario", args.scenario), ("seed", args.seed), ("run", args.run)) if v is not None}
         return dataclasses.replace(cfg, service=dataclasses.replace(cfg.service, **changes)) if changes else cfg
 
-    return run_service("sim", "sim", EpisodeConfig, SimService, adjust)
+    return run_service("sim", "sim", EpisodeConfig, SimService, adjust, check=_check_scenario,
+                       check_only=args.check_config)
 
 
 if __name__ == "__main__":

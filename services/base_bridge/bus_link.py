@@ -15,14 +15,21 @@ from typing import Callable
 
 import can
 
+from dompi.devices import check_can_interface, check_serial_url
 from dompi.logs import Throttle
 
 from .params import CanParams
 
 
 def bus_settings(p: CanParams, env=os.environ) -> dict:
+    """python-can's keyword arguments; an interface it does not know, or an slcan channel with a
+    URL scheme pyserial does not know, is refused here (UserError), never retried."""
     interface = env.get("CAN_INTERFACE") or p.interface
     channel = env.get("CAN_CHANNEL") or p.channel
+    source = "CAN_INTERFACE" if env.get("CAN_INTERFACE") else "base_bridge.can.interface"
+    check_can_interface(interface, source)
+    if interface == "slcan":
+        check_serial_url(channel, "CAN_CHANNEL" if env.get("CAN_CHANNEL") else "base_bridge.can.channel")
     kwargs = {"interface": interface, "channel": channel, "bitrate": int(env.get("CAN_BITRATE") or p.bitrate)}
     if interface == "slcan":
         kwargs["sleep_after_open"] = p.slcan_sleep_after_open_s

@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 
 from dompi.msgs import SAFETY_LIMITING, CmdVel, Safety, Scan, Tracks
-from dompi.node import Node, run_service
+from dompi.node import Node, run_service, service_parser
 from dompi.safety import SafetyLayer, SafetyParams
 
 from . import checkpoint
 from .bridge import BaseBridge
-from .bus_link import BusLink
+from .bus_link import BusLink, bus_settings
 from .params import BaseBridgeParams
 from .protocol import fault_names
 
@@ -218,8 +218,11 @@ class BaseBridgeService:
         self.link.stop([self.bridge.command_frame(now), self.bridge.protocol.control_mode_request("standby")])
 
 
-def main() -> int:
-    return run_service("base_bridge", "base_bridge", BaseBridgeParams, BaseBridgeService)
+def main(argv: list[str] | None = None) -> int:
+    args = service_parser("python -m services.base_bridge",
+                          "The chassis's CAN bridge and the safety layer on the dompi bus.").parse_args(argv)
+    return run_service("base_bridge", "base_bridge", BaseBridgeParams, BaseBridgeService,
+                       check=lambda p: bus_settings(p.can), check_only=args.check_config)
 
 
 if __name__ == "__main__":

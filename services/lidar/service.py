@@ -8,7 +8,8 @@ from __future__ import annotations
 import os
 import sys
 
-from dompi.node import Node, run_service
+from dompi.devices import check_serial_url
+from dompi.node import Node, run_service, service_parser
 
 from .params import LidarParams
 from .runner import LidarRunner
@@ -20,7 +21,7 @@ class LidarService:
     def __init__(self, node: Node, params: LidarParams):
         self.node = node
         self.builder = ScanBuilder(params)
-        port = os.environ.get("LIDAR_PORT") or params.port
+        port = lidar_port(params)
         self.runner = LidarRunner(params, port, self.on_revolution, node.log, node.config.node.log_throttle_s)
         node.add_counters("lidar", self.runner.counters)
         node.on_close(self.runner.stop)
@@ -32,8 +33,17 @@ class LidarService:
         self.node.call_soon(lambda: self.node.publish("scan", scan) if self.node.connected else None)
 
 
-def main() -> int:
-    return run_service("lidar", "lidar", LidarParams, LidarService)
+def lidar_port(params: LidarParams) -> str:
+    """``LIDAR_PORT`` or ``lidar.port``; a URL scheme pyserial does not know is refused."""
+    port = os.environ.get("LIDAR_PORT") or params.port
+    check_serial_url(port, "LIDAR_PORT" if os.environ.get("LIDAR_PORT") else "lidar.port")
+    return port
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = service_parser("python -m services.lidar", "RPLIDAR A2 driver on the dompi bus.").parse_args(argv)
+    return run_service("lidar", "lidar", LidarParams, LidarService, check=lidar_port,
+                       check_only=args.check_config)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ moves messages.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import time
@@ -18,7 +17,7 @@ import time
 import numpy as np
 
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, Tracks
-from dompi.node import Node, run_service
+from dompi.node import Node, run_service, service_parser
 from dompi.planning import Footprint, Observation
 from dompi.deskew import deskew
 from dompi.pose_history import PoseHistory
@@ -196,8 +195,7 @@ class PlannerService:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m services.planner",
-                                     description="DO-MPPI local planner on the dompi bus.")
+    parser = service_parser("python -m services.planner", "DO-MPPI local planner on the dompi bus.")
     parser.add_argument("--variant", choices=["do_mppi", "mppi", *VARIANTS],
                         help="override planner.service.variant")
     args = parser.parse_args(argv)
@@ -211,7 +209,7 @@ def main(argv: list[str] | None = None) -> int:
     def build(node: Node, params: PlannerParams) -> None:
         PlannerService(node, params, Footprint(params.footprint.length_m, params.footprint.width_m))
 
-    return run_service("planner", "planner", PlannerParams, build, adjust)
+    return run_service("planner", "planner", PlannerParams, build, adjust, check_only=args.check_config)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 
 from dompi.msgs import Odometry, Scan, Tracks
-from dompi.node import Node, run_service
+from dompi.node import Node, run_service, service_parser
 from dompi.deskew import deskew
 from dompi.pose_history import PoseHistory
 
@@ -67,8 +67,9 @@ class TrackerService:
         self.node.publish("tracks", Tracks(stamp=scan.stamp, tracks=tracks))
 
 
-def main() -> int:
-    return run_service("tracker", "tracker", TrackerParams, TrackerService)
+def main(argv: list[str] | None = None) -> int:
+    args = service_parser("python -m services.tracker", "People tracker on the dompi bus.").parse_args(argv)
+    return run_service("tracker", "tracker", TrackerParams, TrackerService, check_only=args.check_config)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ nearest-person plots). Headless with ``--save``; the file is complete when the s
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
@@ -14,7 +13,7 @@ import rerun as rr
 
 from dompi.geometry import rect_circle_distance
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Safety, Scan, SimTruth, Tracks
-from dompi.node import Node, run_service
+from dompi.node import Node, run_service, service_parser
 from dompi.pose_history import PoseHistory
 
 from . import drawing
@@ -99,11 +98,15 @@ class VizService:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m services.viz", description=__doc__.split("\n\n")[0])
-    out = ap.add_mutually_exclusive_group(required=True)
+    ap = service_parser("python -m services.viz", __doc__.split("\n\n")[0])
+    out = ap.add_mutually_exclusive_group()
     out.add_argument("--save", metavar="FILE.rrd", help="write a recording (headless)")
     out.add_argument("--spawn", action="store_true", help="open a Rerun viewer")
     args = ap.parse_args(argv)
+    if args.check_config:
+        return run_service("viz", "viz", VizParams, VizService, check_only=True)
+    if not (args.save or args.spawn):
+        ap.error("one of the arguments --save --spawn is required")
     rr.init("dompi", spawn=False)
     if args.save:
         rr.save(args.save, default_blueprint=drawing.blueprint())
