@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import json
 import math
+import re
+import shutil
 import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -121,6 +124,7 @@ class Stack:
             except OSError:
                 raise UserError(f"port {self.router_port} is taken (another router, or another dompi up?): "
                                 "stop it, or give --port 0 for a free one") from None
+        self.check_configs()
         router = self.children["router"]
         router.start()
         deadline = time.monotonic() + 15.0
@@ -136,6 +140,30 @@ class Stack:
         for name in self.services:
             self.children[name].start()
         self.write_state()
+
+    def check_configs(self) -> None:
+        """Every service checks its configuration (``--check-config``, its own environment)
+        before anything starts: one refusal stops the stack unstarted, naming the service and
+        its line, instead of a half-started stack and a restart loop."""
+        checks = {name: subprocess.Popen(self.children[name].argv + ["--check-config"],
+                                         env=self.children[name].env, stdin=subprocess.DEVNULL,
+                                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                         text=True)
+                  for name in self.services}
+        refused = []
+        for name, proc in checks.items():
+            try:
+                _, err = proc.communicate(timeout=120)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                err = "its configuration check did not finish in 120 s"
+            if proc.returncode != 0:
+                lines = [ln for ln in (err or "").strip().splitlines() if ln.strip()]
+                last = re.sub(r"^\[[\w.]+\]\s+(ERROR|CRITICAL)\s+", "", lines[-1]) if lines else \
+                    f"exit {proc.returncode}"
+                refused.append(f"{name}: {last}")
+        if refused:
+            raise UserError("refused to start, a configuration is bad:\n  " + "\n  ".join(refused))
 
     def supervise(self, stopping: bool) -> None:
         now = time.monotonic()
@@ -195,7 +223,13 @@ def run(args) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    stack.start()
+    try:
+        stack.start()
+    except UserError:
+        stack.stop()
+        if not args.run_dir:           # ours, and nothing ran: leave no empty directory behind
+            shutil.rmtree(stack.run_dir, ignore_errors=True)
+        raise
     node = Node("up", stack.cfg, robot=stack.robot, router=stack.endpoint)
     fp = stack.cfg.raw.get("planner", {}).get("footprint", {})
     monitor = Monitor(node, stack.services, (float(fp.get("length_m", 0.6)), float(fp.get("width_m", 0.5))))

@@ -131,21 +131,38 @@ def test_a_leading_slash_on_a_topic_is_the_ros_habit_and_is_accepted():
     assert build_parser().parse_args(["hz", "/base/state"]).topic == "base/state"
 
 
-def test_dompi_up_stops_at_once_when_a_service_refuses_its_configuration(tmp_path):
-    """A service that exits 2 (its configuration refused) is not restarted: restarting cannot
-    heal it. dompi up stops everything, names the service and the key, and exits non-zero."""
+def test_dompi_up_checks_every_configuration_before_it_starts_anything(tmp_path):
+    """Each service checks its configuration (--check-config) before anything starts: a bad one
+    is one line naming the service and the key, exit 2, and no process was started."""
     env = dict(bus_env("tcp/127.0.0.1:1", "cfgerr"), DOMPI__PLANNER__OPTIMIZER__TEMPERATURE="abc")
     env.pop("DOMPI_ROUTER")
+    run = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "dompi", "up", "--sim", "--port", "0", "--quiet",
-                           "--run-dir", str(tmp_path / "run")],
+                           "--run-dir", str(run)], capture_output=True, text=True, timeout=150, env=env)
+    assert proc.returncode == 2, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "planner: DOMPI__PLANNER__OPTIMIZER__TEMPERATURE / params.yaml: " \
+           "planner.optimizer.temperature must be a number (got 'abc')" in proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr
+    assert not (run / "logs").exists() and not (run / "outcome.json").exists(), "nothing started"
+
+
+def test_device_addresses_that_can_never_work_are_refused_not_retried(tmp_path):
+    """An unknown CAN interface or serial URL scheme is a configuration error (exit 2), named,
+    not a device to retry for ever; without --run-dir no empty run directory is left."""
+    env = dict(bus_env("tcp/127.0.0.1:1", "devs"), CAN_INTERFACE="bogus", LIDAR_PORT="foo://x",
+               TMPDIR=str(tmp_path))
+    env.pop("DOMPI_ROUTER")
+    proc = subprocess.run([sys.executable, "-m", "dompi", "up", "--hardware", "--port", "0", "--quiet"],
                           capture_output=True, text=True, timeout=150, env=env)
-    assert proc.returncode == 1, proc.stdout[-2000:]
-    out = proc.stdout
-    assert "planner refused its configuration (exit 2): not restarting" in out
-    assert "planner.optimizer.temperature must be a number (got 'abc')" in out
-    assert "planner restarted" not in out and "Traceback" not in out + proc.stderr
-    outcome = json.loads((tmp_path / "run" / "outcome.json").read_text())
-    assert not outcome["success"] and outcome["reason"].startswith("planner cannot start")
+    assert proc.returncode == 2, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "lidar: LIDAR_PORT: 'foo://x' has an unknown serial URL scheme 'foo'" in proc.stderr
+    assert "base_bridge: CAN_INTERFACE: unknown CAN interface 'bogus'" in proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr
+    assert not list(tmp_path.glob("dompi-up-*")), "a failed start leaves no run directory"
+    for module, var in (("services.lidar", "LIDAR_PORT"), ("services.base_bridge", "CAN_INTERFACE")):
+        one = subprocess.run([sys.executable, "-m", module, "--check-config"], capture_output=True,
+                             text=True, timeout=120, env=env)
+        assert one.returncode == 2 and var in one.stderr.strip().splitlines()[-1], one.stderr
 
 
 @pytest.mark.parametrize("argv", [["goal", "1", "0", "--wait", "1"], ["stats", "planner", "--timeout", "1"]])
