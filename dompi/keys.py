@@ -41,6 +41,16 @@ def stats_pattern(robot: str | None = None) -> str:
     return key("stats/any", robot).rsplit("/", 1)[0] + "/*"
 
 
+def every_topic(robot: str | None = None) -> str:
+    """Everything published for ``robot``: ``dompi/<robot>/**``."""
+    return key("any", robot).rsplit("/", 1)[0] + "/**"
+
+
+def health_pattern(robot: str | None = None) -> str:
+    """Every service's liveliness token on ``robot``: ``dompi/<robot>/health/*``."""
+    return health_key("any", robot).rsplit("/", 1)[0] + "/*"
+
+
 def health_key(service: str, robot: str | None = None) -> str:
     """Liveliness token key of a service: ``dompi/<robot>/health/<service>``."""
     return key(f"health/{service}", robot)

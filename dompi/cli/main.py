@@ -23,6 +23,8 @@ environment:
 
 examples:
   dompi router                     # start the local zenoh router
+  dompi nodes                      # what runs: nodes, what they publish and subscribe to
+  dompi topics                     # every topic: type, rate, publishers, subscribers
   dompi echo odom                  # print odometry as it arrives
   dompi hz scan                    # lidar rate, jitter and stamp age
   dompi goal 10 0                  # drive to x=10 m, y=0 m, any heading
@@ -149,10 +151,33 @@ def build_parser() -> argparse.ArgumentParser:
                                    "reported and skipped.")
     p.add_argument("topic", metavar="TOPIC", type=_topic,
                    help="e.g. scan, odom, tracks, cmd_vel, base/state, safety")
-    p.add_argument("--count", type=int, default=0, help="exit after this many messages")
+    p.add_argument("--count", type=_nonneg_int, default=0, help="exit after this many messages")
     p.add_argument("--arrays", action="store_true", help="print arrays in full")
+    p.add_argument("--wait", type=_within(0.0, 3600.0, "s", lo_open=True), default=5.0,
+                   help="seconds for the router to answer, and after which a silent topic is "
+                        "said to be silent (it keeps listening; default 5)")
     _bus_options(p)
     p.set_defaults(func=_call("..tools.echo"))
+
+    p = sub.add_parser("topics", help="list the topics on the bus: type, rate, publishers",
+                       description="Listen on dompi/<robot>/** for --duration and list every topic "
+                                   "seen or declared by a node: its message type, its rate, the "
+                                   "nodes that publish and subscribe to it (ros2 topic list -v).")
+    p.add_argument("--duration", type=_within(0.0, 3600.0, "s", lo_open=True), default=2.0,
+                   help="seconds to listen (default 2)")
+    p.add_argument("--wait", type=_within(0.0, 3600.0, "s", lo_open=True), default=2.0,
+                   help="seconds for the router and the nodes to answer (default 2)")
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.graph", "topics"))
+
+    p = sub.add_parser("nodes", help="list the nodes alive on the bus and their topics",
+                       description="List the nodes whose liveliness token is alive on "
+                                   "dompi/<robot>/health/*, with the topics each publishes and "
+                                   "subscribes to (from its stats; ros2 node list).")
+    p.add_argument("--wait", type=_within(0.0, 3600.0, "s", lo_open=True), default=2.0,
+                   help="seconds for the router and the nodes to answer (default 2)")
+    _bus_options(p)
+    p.set_defaults(func=_call("..tools.graph", "nodes"))
 
     p = sub.add_parser("hz", help="measure the rate of a topic",
                        description="Print, once a second, the rate of TOPIC, the min/max/std of "

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import math
 import sys
+import time
+from datetime import datetime, timezone
 
 import numpy as np
 
+from .. import keys
 from ..msgs import Message, Record
-from ..node import Node
+from . import connect
 from .topics import type_for
 
 
@@ -39,17 +42,37 @@ def format_value(value, arrays: bool, indent: str = "") -> str:
     return repr(value) if isinstance(value, str) else str(value)
 
 
+def format_stamp(stamp: float, now: float | None = None) -> str:
+    """Epoch seconds as they are, then as UTC time and age: ``1765923310.12 (2026-12-16T22:15:10.120Z,
+    0.03 s ago)``; a stamp of 0 is unset."""
+    if not isinstance(stamp, float) or not math.isfinite(stamp) or stamp <= 0.0:
+        return format_value(stamp, False)
+    now = time.time() if now is None else now
+    iso = datetime.fromtimestamp(stamp, timezone.utc).isoformat(timespec="milliseconds")
+    return f"{stamp:.3f} ({iso.replace('+00:00', 'Z')}, {now - stamp:.2f} s ago)"
+
+
 def format_record(rec: Record, arrays: bool = False, indent: str = "") -> str:
     lines = []
     for name in rec._field_specs():
-        lines.append(f"{indent}{name}: {format_value(getattr(rec, name), arrays, indent + '  ')}")
+        value = getattr(rec, name)
+        text = format_stamp(value) if name == "stamp" else format_value(value, arrays, indent + "  ")
+        lines.append(f"{indent}{name}: {text}")
     return "\n".join(lines)
 
 
 def run(args) -> int:
-    node = Node("echo", robot=args.robot, router=args.router)
+    node = connect("echo", args, args.wait)
+    if node is None:
+        return 2
     msg_type = type_for(args.topic)
     seen = {"n": 0}
+
+    def silent() -> None:
+        wait_timer.cancel()                 # once
+        if seen["n"] == 0:
+            print(f"dompi echo: nothing on {keys.key(args.topic, node.robot)} in {args.wait:g} s "
+                  f"(still listening; `dompi topics` lists what is published)", file=sys.stderr)
 
     def on_msg(msg: Message) -> None:
         print(f"# {type(msg).__name__}", file=sys.stdout)
@@ -60,5 +83,6 @@ def run(args) -> int:
             node.stop()
 
     node.subscribe(args.topic, msg_type, on_msg)
+    wait_timer = node.timer(args.wait, silent)
     node.spin()
     return 0

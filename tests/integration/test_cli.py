@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -66,6 +67,37 @@ def test_stats_shows_a_nodes_counters(spawn):
     data = json.loads(stats.stdout())
     assert data["node"] == "sub"
     assert data["subscriptions"]["odom"]["received"] > 0
+    pub.terminate_timed()
+
+
+def test_topics_and_nodes_list_what_runs_with_types_rates_and_publishers(spawn):
+    sub = spawn("sub")
+    pub = spawn("pub", "0.05")
+    assert sub.wait_for('"topic"')
+    topics = spawn("topics", "--duration", "2", cli=True)
+    assert topics.popen.wait(30) == 0, topics.stderr()
+    rows = {line.split()[0]: line.split() for line in topics.stdout().splitlines()[1:]}
+    assert rows["odom"][1] == "Odometry" and rows["scan"][1] == "Scan"
+    assert 12.0 < float(rows["odom"][2]) < 25.0, rows["odom"]          # published at 20 Hz
+    assert rows["odom"][3] == "pub" and rows["odom"][4] == "sub"
+    nodes = spawn("nodes", cli=True)
+    assert nodes.popen.wait(30) == 0, nodes.stderr()
+    listed = {line.split()[0]: line for line in nodes.stdout().splitlines()[1:]}
+    assert set(listed) == {"pub", "sub"}, nodes.stdout()
+    assert "odom" in listed["pub"] and "scan" in listed["sub"]
+    pub.terminate_timed()
+    sub.terminate_timed()
+
+
+def test_echo_says_when_a_topic_is_silent_and_shows_stamps_as_time_and_age(spawn):
+    quiet = spawn("echo", "/odom", "--wait", "1", "--count", "1", cli=True)
+    assert quiet.wait_for("nothing on dompi/", 20, stream="stderr"), quiet.stderr()
+    assert f"dompi/{spawn.robot}/odom in 1 s (still listening" in quiet.stderr()
+    pub = spawn("pub")
+    assert quiet.popen.wait(20) == 0, quiet.stderr()
+    stamp = [ln for ln in quiet.stdout().splitlines() if ln.startswith("stamp:")]
+    assert stamp and re.match(r"stamp: \d+\.\d{3} \(20\d\d-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z, "
+                              r"-?\d+\.\d\d s ago\)$", stamp[0]), stamp
     pub.terminate_timed()
 
 
