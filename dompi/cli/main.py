@@ -117,6 +117,13 @@ def _scenario_names() -> list[str]:
     return sorted(p.stem for p in (Path(__file__).parents[2] / "sim" / "scenarios").glob("*.yaml"))
 
 
+def _planner_names() -> list[str]:
+    """Every planner a bench can run: the registry's, and the DO-MPPI variants."""
+    from sim.bench.registry import PLANNERS, VARIANTS
+
+    return [*PLANNERS, *VARIANTS]
+
+
 def _encounter_families() -> list[str]:
     """The family names, read from the file alone: no simulator import for `dompi --help`."""
     from pathlib import Path
@@ -238,7 +245,8 @@ def build_parser() -> argparse.ArgumentParser:
     where = p.add_mutually_exclusive_group()
     where.add_argument("--sim", action="store_true", help="the simulator stands in for the devices (default)")
     where.add_argument("--hardware", action="store_true", help="the robot's real devices from config")
-    p.add_argument("--scenario", help="sim scenario (name or YAML file; default sim.service.scenario)")
+    p.add_argument("--scenario", help="sim scenario: a YAML file or one of " + ", ".join(_scenario_names())
+                   + " (default sim.service.scenario)")
     p.add_argument("--seed", type=_nonneg_int, help="batch seed of the scenario's episode (default sim.service.seed)")
     p.add_argument("--run", type=_nonneg_int, help="run of the episode under that seed, as the "
                                                   "lockstep bench numbers them (default sim.service.run)")
@@ -277,10 +285,10 @@ def build_parser() -> argparse.ArgumentParser:
                                     "scenario, write every episode as JSON and plot the paper's "
                                     "Fig. 3 and one trajectory per planner.")
     p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE",
-                   help="scenario names in sim/scenarios/ (static, same_direction_slow, "
-                        "crossing_fast, crossing_walk) or paths to YAML files")
+                   help="scenario names in sim/scenarios/ (" + ", ".join(_scenario_names())
+                        + ") or paths to YAML files")
     p.add_argument("--planner", nargs="+", required=True, metavar="NAME",
-                   help="planners, e.g. pure_pursuit")
+                   help="planners: " + ", ".join(_planner_names()))
     p.add_argument("--runs", type=int, default=50, help="episodes per scenario and planner")
     p.add_argument("--seed", type=int, default=0, help="batch seed; same seed, same numbers")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
@@ -317,7 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the tracker on the simulated scan (default: the real system), ground "
                         "truth of the people the scan sees, or nothing")
     p.add_argument("--planner", metavar="NAME",
-                   help="default: the service's (planner.service.variant in config/params.yaml)")
+                   help="one of " + ", ".join(_planner_names()) + "; default: the service's "
+                        "(planner.service.variant in config/params.yaml)")
     p.add_argument("--safety", default="on", choices=["on", "off"],
                    help="the safety layer between planner and robot (default on, as on the robot)")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
@@ -357,7 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="10 runs instead of 50")
     p.add_argument("--runs", type=int, default=0, help="override the number of runs")
     p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE", help="a subset of scenarios")
-    p.add_argument("--planner", nargs="+", metavar="NAME", help="a subset of planners")
+    p.add_argument("--planner", nargs="+", metavar="NAME",
+                   help="a subset of planners: " + ", ".join(_planner_names()))
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=0)
     p.add_argument("--tracks", default="truth", choices=["truth", "tracker", "none"])
@@ -386,7 +396,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "and report position RMSE, velocity RMSE 0.5 s and 1.0 s after "
                                     "first sight, ID switches, false confirmed tracks per minute, "
                                     "time to confirm and ms per scan.")
-    p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE")
+    p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE",
+                   help="scenario names (" + ", ".join(_scenario_names()) + ") or YAML files")
     p.add_argument("--runs", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", metavar="FILE", help="write the results here")

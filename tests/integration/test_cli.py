@@ -121,11 +121,29 @@ def test_bench_bus_writes_the_promised_json(router, tmp_path):
 
 def test_every_subcommand_has_help(capsys):
     parser = build_parser()
-    for argv in (["router"], ["echo"], ["hz"], ["goal"], ["stats"], ["demo"], ["bench", "bus"]):
+    for argv in (["router"], ["echo"], ["hz"], ["goal"], ["stats"], ["demo"], ["nodes"], ["topics"],
+                 ["bench", "bus"]):
         with pytest.raises(SystemExit) as done:
             parser.parse_args([*argv, "--help"])
         assert done.value.code == 0
         assert "usage: dompi" in capsys.readouterr().out
+
+
+def test_help_lists_every_scenario_and_planner_name(capsys):
+    from pathlib import Path
+
+    from sim.bench.registry import PLANNERS, VARIANTS
+
+    scenarios = sorted(p.stem for p in (Path(__file__).parents[2] / "sim" / "scenarios").glob("*.yaml"))
+    assert len(scenarios) >= 6
+    parser = build_parser()
+    for argv, want in ((["up"], scenarios), (["bench", "scenarios"], scenarios + [*PLANNERS, *VARIANTS]),
+                       (["bench", "encounters"], [*PLANNERS, *VARIANTS])):
+        with pytest.raises(SystemExit):
+            parser.parse_args([*argv, "--help"])
+        text = " ".join(capsys.readouterr().out.split())      # argparse wraps lines
+        missing = [n for n in want if n not in text]
+        assert not missing, (argv, missing)
 
 
 def test_a_bad_number_is_an_argument_error(capsys):
