@@ -177,6 +177,13 @@ class Config:
         return self.path.name if self.path else "defaults"
 
 
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """One line: PyYAML's message spans several, with a caret drawing."""
+    problem = getattr(exc, "problem", None) or str(exc).strip().splitlines()[0]
+    mark = getattr(exc, "problem_mark", None)
+    return f"{problem} (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else problem
+
+
 def _read_yaml(path: Path) -> dict:
     try:
         text = path.read_text()
@@ -185,7 +192,7 @@ def _read_yaml(path: Path) -> dict:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path.name}: not valid YAML: {exc}") from None
+        raise ConfigError(f"{path.name}: not valid YAML: {_yaml_problem(exc)}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -207,7 +214,7 @@ def _apply_env(raw: dict, env: Mapping[str, str], sources: dict) -> None:
         try:
             value = yaml.safe_load(text)
         except yaml.YAMLError as exc:
-            raise ConfigError(f"{name}: not a YAML value: {exc}") from None
+            raise ConfigError(f"{name}: not a YAML value: {_yaml_problem(exc)}") from None
         target = raw.setdefault(section, {}) or {}
         if not isinstance(target, dict):
             raise ConfigError(f"{name}: section {section} is not a mapping in the file")
