@@ -216,8 +216,10 @@ static void update_faults(chassis_t *c, const chassis_inputs_t *in, uint32_t dt_
     else if (c->gyro_silent_ms < GYRO_LOSS_MS) c->gyro_silent_ms += dt_ms;
     if (c->gyro_silent_ms >= GYRO_LOSS_MS) c->latched_faults |= FAULT_IMU;
 
-    if (command_watchdog_expired(&c->watchdog, c->last_tick_ms, c->params.command_timeout_ms)
-        && c->control_mode == CONTROL_MODE_CAN)
+    /* a timeout is commands that stopped coming: before the first one in CAN mode the motors
+     * are off (see chassis_tick) but nothing has failed yet */
+    if (c->watchdog.fed && c->control_mode == CONTROL_MODE_CAN
+        && command_watchdog_expired(&c->watchdog, c->last_tick_ms, c->params.command_timeout_ms))
         c->live_faults |= FAULT_COMMAND_TIMEOUT;
     else
         c->live_faults &= ~FAULT_COMMAND_TIMEOUT;

@@ -146,6 +146,19 @@ static void command_watchdog_stops_the_wheels(void)
     CHECK(st.motors_enabled && !(st.faults & FAULT_COMMAND_TIMEOUT));
 }
 
+static void no_timeout_fault_before_the_first_command(void)
+{
+    setup();
+    mode(CONTROL_MODE_CAN);                          /* the bridge's start: mode, then commands */
+    struct chassis_can_system_state_t s;
+    CHECK(idle_collect(700u, &s) && s.fault_command_timeout == 0u);
+    chassis_status_t st;
+    chassis_get_status(&core, &st);
+    CHECK(!st.motors_enabled);                       /* still off until commanded */
+    drive(0.3f, 0.0f, 200u);
+    CHECK(idle_collect(700u, &s) && s.fault_command_timeout == 1u);   /* commands that stopped */
+}
+
 /* Milliseconds to bring the wheels from 0.8 m/s to rest with zero commands (quick or not). */
 static uint32_t stop_time_ms(int quick)
 {
@@ -326,6 +339,7 @@ void test_chassis(void)
     RUN(reaches_the_commanded_velocity);
     RUN(command_watchdog_stops_the_wheels);
     RUN(command_watchdog_boundary);
+    RUN(no_timeout_fault_before_the_first_command);
     RUN(quick_stop_brakes_harder);
     RUN(estop_latches_until_released);
     RUN(feedback_schedule);
