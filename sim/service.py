@@ -68,7 +68,9 @@ class SimService:
     def on_goal(self, goal: Goal) -> None:
         if self.rt.held:
             self.rt.release()
-            self.node.log.info("goal received: people start walking")
+            people = len(self.episode.pedestrians)
+            self.node.log.info("goal received" + (f": {people} {'person starts' if people == 1 else 'people start'} "
+                                                  "walking" if people else ""))
 
     def step(self) -> None:
         self.rt.step(self._dt)

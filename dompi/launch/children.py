@@ -4,6 +4,7 @@ holds a Zenoh session), their output prefixed with their name, restarted when th
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -30,7 +31,11 @@ def say(line: str, stream=None) -> None:
 
 
 def show_status(line: str) -> None:
-    """Draw (or with "" clear) the one-line status at the bottom of a terminal."""
+    """Draw (or with "" clear) the one-line status at the bottom of a terminal, cut to its width
+    (a wrapped status line cannot be redrawn in place)."""
+    width = shutil.get_terminal_size((200, 24)).columns
+    if len(line) >= width:
+        line = line[:max(width - 2, 1)] + "…"
     with _print_lock:
         sys.stdout.write("\r\033[K" + line + ("\r" if line else ""))
         sys.stdout.flush()

@@ -8,7 +8,12 @@ def connect(tool: str, args, wait_s: float):
 
     from ..node import Node
 
+    import logging
+    import os
+
     node = Node(tool, robot=args.robot, router=args.router)
+    if not os.environ.get("DOMPI_LOG"):        # a tool's output is its answer: no "connected…"
+        logging.getLogger(tool).setLevel(logging.WARNING)
     if node.open(within_s=wait_s):
         return node
     print(f"dompi {tool}: no zenoh router answers at {node.router} (waited {wait_s:g} s)",

@@ -21,6 +21,9 @@ from dompi.logs import Throttle
 from .params import CanParams
 
 
+STARTUP_GRACE_S = 10.0      # a bus missing this long after start is worth a warning
+
+
 def bus_settings(p: CanParams, env=os.environ) -> dict:
     """python-can's keyword arguments; an interface it does not know, or an slcan channel with a
     URL scheme pyserial does not know, is refused here (UserError), never retried."""
@@ -52,6 +55,8 @@ class BusLink:
         self._reopen = threading.Event()
         self._thread = threading.Thread(target=self._run, name="can-link", daemon=True)
         self.opens = 0
+        self.open_failures = 0
+        self._started = time.monotonic()
         self.tx_errors = 0
         self.rx_errors = 0
 
@@ -87,6 +92,14 @@ class BusLink:
         try:
             bus = can.Bus(**self.settings)
         except (can.CanError, OSError, ValueError) as exc:
+            self.open_failures += 1
+            if self.opens == 0 and time.monotonic() - self._started < STARTUP_GRACE_S:
+                # expected at start (the adapter, or the simulated chassis, may come up after
+                # us): said once at info; still missing after the grace, or lost, a warning
+                if self.open_failures == 1:
+                    self.log.info("waiting for the CAN bus %s (%s); retrying every %g s",
+                                  self.describe, exc, self.p.reopen_s)
+                return False
             self._throttle.warning("open", f"CAN bus {self.describe} unavailable: {exc}; "
                                            f"retrying every {self.p.reopen_s:g} s")
             return False

@@ -198,7 +198,10 @@ class BaseBridgeService:
                                       f" (no feedback for {self.p.feedback_timeout_s:g} s)" if link == "silent" else "")
         faults = self.bridge.system.fault_bits if self.bridge.system else 0
         if faults != self._last_faults:
-            self.node.log.warning("chassis faults: %s", ", ".join(fault_names(faults)) or "none")
+            if faults:
+                self.node.log.warning("chassis faults: %s", ", ".join(fault_names(faults)))
+            else:
+                self.node.log.info("chassis faults cleared")
             self._last_faults = faults
         if link != self._last_link or now >= self._next_state:
             self.node.publish("base/state", self.bridge.base_state(now))

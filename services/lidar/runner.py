@@ -17,6 +17,8 @@ from .params import LidarParams
 from .stream import ExpressStream, Revolution, StandardStream, StreamCounters
 
 
+STARTUP_GRACE_S = 10.0      # a device missing this long after start is worth a warning
+
 class LidarRunner:
     def __init__(self, p: LidarParams, port: str, on_revolution: Callable[[Revolution, float, float], None],
                  log, throttle_s: float = 5.0):
@@ -28,6 +30,7 @@ class LidarRunner:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="rplidar", daemon=True)
         self.sessions = 0
+        self._started = time.monotonic()
         self.failures = 0
         self.health_warnings = 0
         self.health_errors = 0
@@ -64,7 +67,16 @@ class LidarRunner:
                 self._session(driver)
             except LidarError as exc:
                 self.failures += 1
-                self._throttle.warning("session", f"RPLIDAR on {self.port}: {exc}; retrying every {self.p.retry_s:g} s")
+                waited = time.monotonic() - self._started
+                if self.sessions == 0 and waited < STARTUP_GRACE_S:
+                    # expected at start (the device, or the simulator, may come up after us):
+                    # said once, at info; still missing after the grace, or lost after it
+                    # worked, it is a warning
+                    if self.failures == 1:
+                        self.log.info("waiting for the RPLIDAR on %s (%s); retrying every %g s",
+                                      self.port, exc, self.p.retry_s)
+                else:
+                    self._throttle.warning("session", f"RPLIDAR on {self.port}: {exc}; retrying every {self.p.retry_s:g} s")
             finally:
                 driver.shutdown()
                 self._retire_stream()

@@ -132,9 +132,18 @@ def test_crossing_walk_end_to_end_with_its_recording(up_factory, tmp_path):
     assert outcome["reached"] and not outcome["collided"] and outcome["success"]
     assert outcome["min_distance_m"] is not None and outcome["min_distance_m"] > 0.0
     assert "outcome    | goal reached in" in out and "min distance to a person" in out
-    for name in ("router", "sim", "lidar", "tracker", "planner", "base_bridge", "viz"):
-        assert f"{name:<11}|" in out or (up.dir / "logs" / f"{name}.log").exists(), name
+    logs = {name: (up.dir / "logs" / f"{name}.log").read_text()
+            for name in ("router", "sim", "lidar", "tracker", "planner", "base_bridge", "viz")}
+    assert all(text.strip() for name, text in logs.items() if name != "router"), \
+        [n for n, t in logs.items() if not t.strip()]           # each service ran and spoke
     assert "Traceback" not in out
+    # a healthy start is quiet: devices that come up after their service are waited for at info
+    # level, no fault is a fault before the first command; what remains is the planner's slow
+    # cycles (load-dependent) and the bridge noticing, at the stop, that the planner is gone
+    expected = ("slow cycle", "planner is gone")
+    warnings = [f"{n}: {ln}" for n, text in logs.items() for ln in text.splitlines()
+                if ("WARNING" in ln or "ERROR" in ln) and not any(e in ln for e in expected)]
+    assert not warnings, warnings
     rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
     assert subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True).returncode == 0
     listing = subprocess.run([rerun, "rrd", "print", str(rrd)], capture_output=True, text=True).stdout
@@ -223,7 +232,7 @@ def test_garbage_on_every_topic_kills_nobody(up_factory, tmp_path):
         time.sleep(5.0)
         from dompi.tools.stats import query_stats
         drops = {}
-        for service in ("tracker", "planner", "base_bridge", "viz" if False else "sim"):
+        for service in ("tracker", "planner", "base_bridge", "sim"):
             stats = query_stats(up.node.session, st["robot"], service, 2.0)
             assert stats is not None, f"{service} does not answer stats"
             drops[service] = sum(s["dropped_decode"] for s in stats["subscriptions"].values())
