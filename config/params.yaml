@@ -215,6 +215,7 @@ tracker:
     initial_velocity_std_mps: 1.5
     gate_chi2: 13.8               # 99.9 % for 2 dof
     max_gate_m: 1.2
+    unfitted_std_m: 0.05          # extra R when the prior radius placed the centre
   lifecycle:
     confirm_hits: 3               # M of
     confirm_window: 5             # N scans
@@ -226,6 +227,9 @@ tracker:
     motion_min_travel_m: 0.1      # this much, or 3 cm per metre of range if more (range noise
     motion_travel_per_m: 0.03     # grows), over twice their scatter about it, in the filter
     motion_min_agreement: 0.7     # velocity's direction (cos): jitter and sliding fits stand still
+    motion_scatter_factor: 2.0
+    radius_smoothing: 0.2         # weight of a new radius in the track's running mean
+    initial_radius_var_m2: 0.01
 
 base_bridge:
   can:

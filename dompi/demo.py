@@ -1,4 +1,5 @@
-"""``dompi demo``: the most complete end-to-end path dompi has today, run and recorded.
+"""``dompi demo``: the bus and the planner on their own, run and recorded (not ``make demo``,
+which runs the whole distributed stack: ``dompi up --sim --scenario crossing_walk``).
 
 What it shows, plainly:
 1. the bus: a real zenoh router process and two more processes exchanging dompi messages through
@@ -7,7 +8,7 @@ What it shows, plainly:
    (``crossing_walk``) in the lockstep simulator, with ground-truth tracks of the people the
    lidar sees, against the same episode without the person (the response time).
 Both go into one Rerun recording. The distributed stack (sim, lidar, tracker, planner and base
-bridge as processes on the bus) is not built yet; when it is, ``make demo`` runs ``dompi up --sim``.
+bridge as processes on the bus) is ``dompi up --sim``, which is what ``make demo`` runs.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ def run_crossing(record: bool, seed: int = 0) -> dict:
 def run(args) -> int:
     print("dompi demo: (1) a zenoh router and two processes exchanging dompi messages through it;\n"
           "(2) DO-MPPI driving the simulated robot through the paper's crossing experiment in the\n"
-          "lockstep simulator. The distributed robot stack is not built yet.", file=sys.stderr)
+          "lockstep simulator. The whole distributed stack is `dompi up --sim` (what `make demo`\n"
+          "runs).", file=sys.stderr)
     if args.rerun:
         import rerun as rr
 

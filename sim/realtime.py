@@ -64,9 +64,6 @@ class OdomFrame:
         th = None if goal[2] is None else math.atan2(math.sin(goal[2] - self.th0), math.cos(goal[2] - self.th0))
         return float(x), float(y), th
 
-    def world_point(self, x, y):
-        return self.x0 + self.c * x - self.s * y, self.y0 + self.s * x + self.c * y
-
 
 class WorldLidar:
     """The emulator's range source: rays from the lidar's current world pose at the asked

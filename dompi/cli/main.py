@@ -220,9 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
     _bus_options(p)
     p.set_defaults(func=_call("..tools.stats"))
 
-    p = sub.add_parser("demo", help="run the end-to-end demo (what `make demo` runs)",
-                       description="Run the most complete end-to-end path built so far and leave a "
-                                   "Rerun recording.")
+    p = sub.add_parser("demo", help="the bus and the planner on their own, recorded "
+                                    "(make demo runs `dompi up --sim`)",
+                       description="A zenoh router and two processes exchanging messages (latency "
+                                   "measured), then DO-MPPI through crossing_walk in the lockstep "
+                                   "simulator, both in one Rerun recording. The whole distributed "
+                                   "stack is `dompi up --sim`, which is what `make demo` runs.")
     p.add_argument("--rerun", metavar="FILE.rrd", help="write a Rerun recording here")
     p.add_argument("--count", type=int, default=500, help="messages of each kind")
     p.set_defaults(func=_call("..demo"))
@@ -255,6 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
     out.add_argument("--rerun-spawn", action="store_true", help="show the run in a Rerun viewer")
     p.add_argument("--goal", nargs="+", type=_COORD, metavar="X Y [THETA]",
                    help="the goal in odom (metres, rad) instead of the scenario's; with --hardware, the only goal")
+    p.add_argument("--tolerance", type=_within(0.0, 100.0, "m", lo_open=True), default=0.25,
+                   help="position tolerance of --goal, m (default 0.25)")
     p.add_argument("--until-goal", action="store_true", help="stop when the goal is reached")
     p.add_argument("--timeout", type=float, metavar="SEC", help="give up after this long")
     p.add_argument("--port", type=_port, help="router port (0: any free one; default zenoh.router's)")
@@ -410,7 +415,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="crossing_walk")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--duration", type=float, default=30.0, help="seconds of driving at most")
-    p.add_argument("--json", metavar="FILE", default="results/bench_pipeline.json")
+    p.add_argument("--json", metavar="FILE",
+                   help="write the results here (make bench writes results/bench_pipeline.json)")
     p.set_defaults(func=_call("..bench.pipeline"))
 
     p = bsub.add_parser("safety", help="the safety layer's check per command on 800-beam scans",
@@ -422,11 +428,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--beams", type=int, default=800)
     p.add_argument("--people", type=int, default=4, help="tracked people per scene, at most")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", metavar="FILE", default="results/bench_safety.json")
+    p.add_argument("--json", metavar="FILE",
+                   help="write the results here (make bench writes results/bench_safety.json)")
     p.set_defaults(func=_call("..bench.safety"))
 
     p = bsub.add_parser("lidar", help="RPLIDAR revolution decoding and scan building, per revolution")
-    p.add_argument("--json", metavar="FILE", default="results/bench_lidar.json")
+    p.add_argument("--json", metavar="FILE",
+                   help="write the results here (make bench writes results/bench_lidar.json)")
     p.set_defaults(func=_call("services.lidar.bench", absolute=True))
 
     p = bsub.add_parser("sim", help="speed of the simulator and of the harness",

@@ -10,7 +10,9 @@ summary: exit 0 only when the goal was reached without a collision."""
 from __future__ import annotations
 
 import json
+import logging
 import math
+import os
 import re
 import shutil
 import signal
@@ -30,6 +32,7 @@ from .monitor import Monitor
 # The planner stops on its odometry; the ground truth may be off by the odometry's drift.
 ODOMETRY_ALLOWANCE_M = 0.15
 
+HARDWARE_GOAL_TIMEOUT_S = 120.0   # a --goal without a scenario: give up after 3 × this + 60 s
 SERVICE_ORDER = ("sim", "lidar", "tracker", "planner", "base_bridge", "viz")
 STOP_ORDER = ("planner", "tracker", "lidar", "viz", "base_bridge", "sim")   # commands stop first
 
@@ -96,8 +99,9 @@ class Stack:
         goal = getattr(a, "goal", None)
         if goal:
             theta = goal[2] if len(goal) > 2 else None
-            self.goal = (float(goal[0]), float(goal[1]), theta, getattr(a, "tolerance", None) or 0.25)
-            self.timeout_s = getattr(self, "timeout_s", 120.0)
+            self.goal = (float(goal[0]), float(goal[1]), theta, a.tolerance)
+            if not self.timeout_s:           # --hardware has no scenario to take a limit from
+                self.timeout_s = HARDWARE_GOAL_TIMEOUT_S
         if a.rerun or a.rerun_spawn:
             viz = ["--spawn"] if a.rerun_spawn else ["--save", str(Path(a.rerun).resolve())]
             self._add("viz", _py("-m", "services.viz", *viz))
@@ -231,12 +235,16 @@ def run(args) -> int:
             shutil.rmtree(stack.run_dir, ignore_errors=True)
         raise
     node = Node("up", stack.cfg, robot=stack.robot, router=stack.endpoint)
+    if not os.environ.get("DOMPI_LOG"):      # up speaks in its own lines (say); no "[up] INFO"
+        logging.getLogger("up").setLevel(logging.WARNING)
     fp = stack.cfg.raw.get("planner", {}).get("footprint", {})
     monitor = Monitor(node, stack.services, (float(fp.get("length_m", 0.6)), float(fp.get("width_m", 0.5))))
     node.start()
 
     t0 = time.monotonic()
-    timeout = args.timeout if args.timeout else (stack.timeout_s * 3 + 60 if stack.goal else None)
+    # a viewer open (--rerun-spawn) runs until Ctrl-C unless told to stop at the goal or a time
+    watching = args.rerun_spawn and not args.until_goal
+    timeout = args.timeout if args.timeout else (stack.timeout_s * 3 + 60 if stack.goal and not watching else None)
     goal_sent_at = None
     last_goal_send = -math.inf
     reached_at = None

@@ -135,9 +135,6 @@ class RplidarDriver:
     def health(self) -> P.Health:
         return P.parse_health(self.query(P.GET_HEALTH, b"", P.TYPE_HEALTH, 3, "GET_HEALTH"))
 
-    def samplerate(self) -> tuple[int, int]:
-        return P.parse_samplerate(self.query(P.GET_SAMPLERATE, b"", P.TYPE_SAMPLERATE, 4, "GET_SAMPLERATE"))
-
     def detect_accessory_board(self) -> bool:
         """A2/A3 answer GET_ACC_BOARD_FLAG and take the motor PWM; A1 ignores it (DTR motor)."""
         try:

@@ -79,10 +79,6 @@ def express_scan_request() -> bytes:
     return request(EXPRESS_SCAN, bytes(5))
 
 
-def acc_board_flag_request() -> bytes:
-    return request(GET_ACC_BOARD_FLAG, bytes(4))
-
-
 def parse_request(buf: bytes) -> tuple[int, bytes, int] | None:
     """(cmd, payload, bytes used) from the front of ``buf``; None if incomplete; raises
     ProtocolError on a bad sync byte or checksum (emulator side)."""

@@ -128,7 +128,9 @@ class MPPIPlanner:
         if goal_distance <= obs.goal.tolerance and heading_ok:
             return Command(0.0, 0.0, {"status": "goal reached"})
         # plan the reference path again only for a new goal or a new given path, never per cycle
-        key = (obs.goal.x, obs.goal.y, id(obs.path) if len(obs.path) else None)
+        # a given path by its content: an id() is reused once the old array is collected
+        key = (obs.goal.x, obs.goal.y,
+               hash(np.ascontiguousarray(obs.path).tobytes()) if len(obs.path) else None)
         if self._window is None or self._path_source != key:
             self._window = PathWindow(self.reference_path(obs), self.params.path.window_points)
             self._path_source = key

@@ -40,6 +40,7 @@ class FilterParams:
     initial_velocity_std_mps: float = param(1.5, gt=0.0)
     gate_chi2: float = param(13.8, gt=0.0)            # 99.9 % for 2 degrees of freedom
     max_gate_m: float = param(1.2, gt=0.0)            # and never farther than this
+    unfitted_std_m: float = param(0.05, ge=0.0)       # added to R when the prior radius placed it
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,9 @@ class LifecycleParams:
     motion_min_travel_m: float = param(0.1, ge=0.0)   # a velocity is trusted once they moved this far
     motion_travel_per_m: float = param(0.03, ge=0.0)  # or this much per metre of range, farther
     motion_min_agreement: float = param(0.7, ge=-1.0, le=1.0)  # cos(filter velocity, travel) at least
+    motion_scatter_factor: float = param(2.0, ge=0.0)  # travel must beat this × the scatter
+    radius_smoothing: float = param(0.2, gt=0.0, le=1.0)   # weight of a new radius in the mean
+    initial_radius_var_m2: float = param(0.01, ge=0.0)  # a new track's radius variance
 
 
 @dataclass(frozen=True)

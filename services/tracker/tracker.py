@@ -109,7 +109,7 @@ class Tracker:
         """R: the floor, the fit's residual, more for a prior-radius guess, and much more when
         part of the body is hidden (its visible arc, hence the centre, slides as it emerges)."""
         f = self.p.filter
-        var = f.measurement_std_m ** 2 + c.residual_m ** 2 + (0.0 if c.fitted else 0.05 ** 2)
+        var = f.measurement_std_m ** 2 + c.residual_m ** 2 + (0.0 if c.fitted else f.unfitted_std_m ** 2)
         return var + (f.occluded_std_m ** 2 if c.occluded else 0.0)
 
     def _predict(self, dt: float) -> None:
@@ -168,12 +168,12 @@ class Tracker:
             t.static_run = t.static_run + 1 if d.static else 0
             t.evidence.append(d.evidence if self.memory is not None and self.memory.ready else None)
             # the radius: a running mean, its variance from the spread
-            w = 0.2
+            w = lc.radius_smoothing
             t.radius_var = (1 - w) * t.radius_var + w * (d.radius - t.radius) ** 2
             t.radius = (1 - w) * t.radius + w * d.radius
         for j in unmatched_dets:
             d = detections[j]
-            t = _Track(self.next_id, self._new_filter(d), d.radius, 0.01, stamp, stamp)
+            t = _Track(self.next_id, self._new_filter(d), d.radius, lc.initial_radius_var_m2, stamp, stamp)
             t.history.append(stamp)
             t.seen.append((stamp, d.x, d.y))
             self.next_id += 1
@@ -238,7 +238,7 @@ class Tracker:
         scatter = float(np.sqrt(((xy - tc[:, None] * v) ** 2).sum(axis=1).mean()))
         far = math.hypot(pts[-1, 1] - self._origin[0], pts[-1, 2] - self._origin[1])
         need = max(lc.motion_min_travel_m, lc.motion_travel_per_m * far)   # range noise grows
-        if travel < need or travel < 2.0 * scatter:
+        if travel < need or travel < lc.motion_scatter_factor * scatter:
             return False
         return (v[0] * vx + v[1] * vy) / (np.hypot(*v) * math.hypot(vx, vy)) >= lc.motion_min_agreement
 

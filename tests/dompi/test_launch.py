@@ -6,14 +6,16 @@ import argparse
 import math
 import os
 
-from dompi.launch.up import Stack
+from dompi.cli.main import build_parser
+from dompi.launch.up import HARDWARE_GOAL_TIMEOUT_S, Stack
 
 
 def args(**kw) -> argparse.Namespace:
-    base = dict(robot=None, run_dir=None, port=0, hardware=False, sim=True, scenario="crossing_walk",
-                seed=0, rerun=None, rerun_spawn=False, quiet=True)
-    base.update(kw)
-    return argparse.Namespace(**base)
+    """`dompi up`'s options as its own parser gives them (every default), then ``kw``."""
+    ns = build_parser().parse_args(["up", "--port", "0", "--quiet", "--scenario", "crossing_walk",
+                                    "--seed", "0"])
+    vars(ns).update(kw)
+    return ns
 
 
 def test_sim_stack_points_the_services_at_the_simulated_devices(tmp_path):
@@ -44,8 +46,10 @@ def test_hardware_stack_runs_the_services_on_the_configured_devices(tmp_path):
 def test_a_goal_on_the_command_line_replaces_the_scenarios(tmp_path):
     s = Stack(args(run_dir=str(tmp_path), hardware=True, sim=False, goal=[4.0, -1.0]))
     assert s.goal == (4.0, -1.0, None, 0.25)
-    s = Stack(args(run_dir=str(tmp_path), goal=[3.0, 0.0, 1.5]))
-    assert s.goal[:3] == (3.0, 0.0, 1.5)
+    assert s.timeout_s == HARDWARE_GOAL_TIMEOUT_S == 120.0    # not 0 (a 60 s limit)
+    s = Stack(args(run_dir=str(tmp_path), goal=[3.0, 0.0, 1.5], tolerance=0.4))
+    assert s.goal == (3.0, 0.0, 1.5, 0.4)
+    assert s.timeout_s > 0.0                                 # the scenario's limit
 
 
 class _Bus:

@@ -1,4 +1,5 @@
-"""`dompi demo` (what `make demo` runs) leaves a valid Rerun recording of what it measured."""
+"""`dompi demo` (the bus and the planner on their own; `make demo` runs `dompi up --sim`) leaves a
+valid Rerun recording of what it measured."""
 
 from __future__ import annotations
 
