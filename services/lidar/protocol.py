@@ -180,13 +180,6 @@ def parse_health(b: bytes) -> Health:
     return Health(status, code)
 
 
-def parse_samplerate(b: bytes) -> tuple[int, int]:
-    """Microseconds per sample in standard and express mode."""
-    if len(b) != 4:
-        raise ProtocolError(f"sample rate is 4 bytes, got {len(b)}")
-    return struct.unpack("<HH", b)
-
-
 # ---------------------------------------------------------------------- standard scan nodes
 
 
