@@ -34,6 +34,7 @@ class Seen:
     path_m: float = 0.0         # distance the robot travelled (ground truth)
     trail: list = field(default_factory=list)    # (sim time, x, y, θ, v, w) per truth message
     people: list = field(default_factory=list)   # their P×5 at each
+    goals: list = field(default_factory=list)    # Goal messages heard, not yet taken
 
 
 class Monitor:
@@ -50,6 +51,7 @@ class Monitor:
         node.subscribe("local_plan", LocalPlan, self.on_plan, depth=4)
         node.subscribe("base/state", BaseState, self.on_base, depth=4)
         node.subscribe("safety", Safety, self.on_safety, depth=8)
+        node.subscribe("goal", Goal, self.seen.goals.append, depth=16)
 
     def on_odom(self, m: Odometry) -> None:
         self.seen.odom, self.seen.odom_at = m, time.monotonic()
@@ -90,6 +92,11 @@ class Monitor:
         return all(s.alive.get(n) for n in ("tracker", "planner", "base_bridge")) \
             and s.odom is not None and now - s.odom_at < 0.5 \
             and s.status.startswith("idle: no goal") and now - s.status_at < 0.5
+
+    def take_goals(self) -> list[Goal]:
+        """The goals heard on the bus since the last call (ours included)."""
+        out, self.seen.goals[:] = list(self.seen.goals), []
+        return out
 
     def send_goal(self, x: float, y: float, theta: float | None, tolerance: float) -> None:
         self.node.publish("goal", Goal(x=x, y=y, theta=theta, tolerance=tolerance))

@@ -27,10 +27,10 @@ from ..errors import UserError
 from ..node import Node
 from ..router import free_port
 from .children import Child, child_env, say, show_status
+from .goals import Goals
 from .monitor import Monitor
 
 # The planner stops on its odometry; the ground truth may be off by the odometry's drift.
-ODOMETRY_ALLOWANCE_M = 0.15
 
 HARDWARE_GOAL_TIMEOUT_S = 120.0   # a --goal without a scenario: give up after 3 × this + 60 s
 SERVICE_ORDER = ("sim", "lidar", "tracker", "planner", "base_bridge", "viz")
@@ -245,10 +245,7 @@ def run(args) -> int:
     # a viewer open (--rerun-spawn) runs until Ctrl-C unless told to stop at the goal or a time
     watching = args.rerun_spawn and not args.until_goal
     timeout = args.timeout if args.timeout else (stack.timeout_s * 3 + 60 if stack.goal and not watching else None)
-    goal_sent_at = None
-    last_goal_send = -math.inf
-    reached_at = None
-    final_distance = None
+    goals = Goals(stack.goal, "--goal" if getattr(args, "goal", None) else "scenario")
     next_status = t0
     tty = sys.stdout.isatty()
     reason = "stopped"
@@ -261,27 +258,11 @@ def run(args) -> int:
             if failed:
                 reason = f"{failed[0].name} cannot start: {failed[0].last_line or 'its configuration was refused'}"
                 break
-            s = monitor.seen
-            if stack.goal and reached_at is None:
-                if monitor.ready_for_goal() and now - last_goal_send > 1.0:
-                    monitor.send_goal(*stack.goal)
-                    last_goal_send = now
-                    if goal_sent_at is None:
-                        goal_sent_at = now
-                        say(f"{'up':<11}| stack ready after {now - t0:.1f} s: goal ({stack.goal[0]:.2f}, "
-                            f"{stack.goal[1]:.2f}) sent")
-                    else:
-                        say(f"{'up':<11}| the planner lost its goal: sent again")
-                pose = monitor.pose()
-                if goal_sent_at is not None and pose is not None:
-                    d = math.hypot(pose[0] - stack.goal[0], pose[1] - stack.goal[1])
-                    if s.status.startswith("goal reached") and d <= stack.goal[3] + ODOMETRY_ALLOWANCE_M:
-                        reached_at = now
-                        final_distance = d
-                        say(f"{'up':<11}| goal reached {now - goal_sent_at:.1f} s after it was sent")
-                        if args.until_goal:
-                            reason = "goal reached"
-                            break
+            for line in goals.step(now, t0, monitor):
+                say(f"{'up':<11}| {line}")
+            if args.until_goal and goals.current is not None and goals.current.reached_at is not None:
+                reason = "goal reached"
+                break
             if now >= next_status:
                 line = monitor.status_line(now - t0)
                 if tty:
@@ -299,12 +280,15 @@ def run(args) -> int:
         node.close()
         stack.stop()
     s = monitor.seen
-    reached = reached_at is not None
+    first = goals.first
+    reached = first is not None and first.reached_at is not None
+    every = goals.outcome(t0)
     outcome = {
         "scenario": stack.scenario_name, "reached": reached, "reason": reason,
-        "time_s": (reached_at - goal_sent_at) if reached else None,
-        "goal_distance_m": final_distance,       # ground truth (sim) or odometry, when it stopped
-        "startup_s": (goal_sent_at - t0) if goal_sent_at else None,
+        "time_s": first.time_s if first else None,           # the first goal's (the scenario's)
+        "goal_distance_m": first.distance_m if first else None,  # truth (sim) or odometry
+        "startup_s": (first.sent_at - t0) if first and first.sent_at else None,
+        "goals": every,                          # each goal of the run, the bus's too
         "collided": s.collided,
         "min_distance_m": s.min_gap_m if math.isfinite(s.min_gap_m) else None,
         "restarts": {n: c.restarts for n, c in stack.children.items() if c.restarts},
@@ -313,13 +297,14 @@ def run(args) -> int:
         "planner_cycles": planner_stats,         # after its warm-up: count, slow, p50/p99/max ms
     }
     _save_trail(stack.run_dir / "truth.npz", s)
-    outcome["success"] = bool(reached and not s.collided) if stack.goal else not s.collided
+    outcome["success"] = (all(g["reached"] for g in every) if every else True) and not s.collided
     (stack.run_dir / "outcome.json").write_text(json.dumps(outcome, indent=2))
     if args.json:
         Path(args.json).write_text(json.dumps(outcome, indent=2))
     md = outcome["min_distance_m"]
     say(f"{'outcome':<11}| {'goal reached' if reached else 'goal NOT reached'}"
         + (f" in {outcome['time_s']:.1f} s" if reached else f" ({reason})")
+        + (f" | goals reached {sum(g['reached'] for g in every)}/{len(every)}" if len(every) > 1 else "")
         + f" | collisions {int(s.collided)}"
         + (f" | min distance to a person {md:.2f} m" if md is not None else "")
         + (f" | safety layer limited {s.safety_limits}×" if s.safety_limits else "")
