@@ -228,7 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "stack is `dompi up --sim`, which is what `make demo` runs.")
     p.add_argument("--rerun", metavar="FILE.rrd", help="write a Rerun recording here")
     p.add_argument("--count", type=int, default=500, help="messages of each kind")
-    p.set_defaults(func=_call("..demo"))
+    p.set_defaults(func=_call("sim.bench.demo", absolute=True))
 
     p = sub.add_parser("health", help="exit 0 while a service's liveliness token is alive",
                        description="Check once whether SERVICE is alive on the bus (its liveliness "
@@ -406,7 +406,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", metavar="FILE", help="write the results here")
-    p.set_defaults(func=_call("services.tracker.bench", absolute=True))
+    p.set_defaults(func=_call("sim.bench.tracker", absolute=True))
 
     p = bsub.add_parser("pipeline", help="scan→tracks→cmd_vel latency on the live simulated stack",
                         description="Start the whole simulated stack (router, sim, lidar, tracker, "

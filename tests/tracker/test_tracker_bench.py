@@ -6,7 +6,7 @@ import json
 import subprocess
 import sys
 
-from services.tracker.bench import aggregate, run_episode
+from sim.bench.tracker import aggregate, run_episode
 
 
 def test_two_people_passing_1_m_apart_keep_their_ids():

@@ -33,7 +33,7 @@ from sim.robot import DiffDriveRobot, RobotParams
 from sim.scenario import load as load_scenario
 from sim.world import World
 
-from .tracker import Tracker
+from services.tracker.tracker import Tracker
 
 MATCH_M = 1.0
 WALL_M = 0.5
@@ -41,8 +41,8 @@ WALL_M = 0.5
 
 def _warm_up() -> None:
     """Load or compile the tracker's kernels before anything is timed."""
-    from .circle_fit import fit_circle
-    from .params import CircleParams
+    from services.tracker.circle_fit import fit_circle
+    from services.tracker.params import CircleParams
 
     a = np.linspace(-1.0, 1.0, 12)
     fit_circle(np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)]), (0.0, 0.0), CircleParams())

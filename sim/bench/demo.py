@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from .bench.bus import KINDS, format_table, run_bench
+from dompi.bench.bus import KINDS, format_table, run_bench
 
 
 def record_bus(result: dict) -> None:
