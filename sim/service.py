@@ -8,6 +8,7 @@ odom) at ``truth_hz``. People start walking when the first goal arrives."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import sys
 import time
 
@@ -15,11 +16,11 @@ from dompi.errors import UserError
 from dompi.msgs import Goal
 from dompi.node import Node, run_service, service_parser
 
-from .bench.episode import EpisodeConfig
+from .config import SimConfig
 from .devices.chassis import SimulatedChassis
 from .devices.rplidar import EmulatorParams, RplidarEmulator
 from .devices.serial_endpoint import parse_tcp
-from .realtime import RealTimeWorld, WorldLidar
+from .realtime import OdomFrame, RealTimeWorld, WorldLidar
 from .scenario import load as load_scenario
 
 
@@ -33,7 +34,7 @@ def serve(device, spec: str) -> str:
 
 
 class SimService:
-    def __init__(self, node: Node, cfg: EpisodeConfig):
+    def __init__(self, node: Node, cfg: SimConfig):
         import numpy as np
 
         p = cfg.service
@@ -100,9 +101,19 @@ class SimService:
         self.chassis.close()
 
 
-def _check_scenario(cfg: EpisodeConfig) -> None:
+def _check_scenario(cfg: SimConfig) -> None:
     """The scenario named must load (a missing file or a bad field is refused, not retried)."""
     load_scenario(cfg.service.scenario)
+
+
+def describe(cfg: SimConfig) -> dict:
+    """The episode this configuration runs, as a launcher needs it: the scenario's name, its goal
+    in odom (the robot's start pose is odom's origin), the goal tolerance and time limit."""
+    scenario = load_scenario(cfg.service.scenario)
+    ep = scenario.draw(cfg.service.seed, cfg.service.run)
+    x, y, theta = OdomFrame(ep.start).goal(ep.goal)
+    return {"scenario": scenario.name, "goal": [x, y, theta], "goal_tolerance_m": ep.goal_tolerance_m,
+            "timeout_s": ep.timeout_s, "people": len(ep.pedestrians)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -112,12 +123,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--run", type=int, help="override sim.service.run")
     args = ap.parse_args(argv)
 
-    def adjust(cfg: EpisodeConfig) -> EpisodeConfig:
+    def adjust(cfg: SimConfig) -> SimConfig:
         changes = {k: v for k, v in (("scenario", args.scenario), ("seed", args.seed), ("run", args.run)) if v is not None}
         return dataclasses.replace(cfg, service=dataclasses.replace(cfg.service, **changes)) if changes else cfg
 
-    return run_service("sim", "sim", EpisodeConfig, SimService, adjust, check=_check_scenario,
-                       check_only=args.check_config)
+    if args.check_config:     # and say, on stdout, what it would run (dompi up reads it)
+        return run_service("sim", "sim", SimConfig, SimService, adjust, check_only=True,
+                           check=lambda cfg: print(json.dumps(describe(cfg)), flush=True))
+    return run_service("sim", "sim", SimConfig, SimService, adjust, check=_check_scenario)
 
 
 if __name__ == "__main__":

@@ -75,21 +75,13 @@ class Stack:
                 self._add(name, _py("-m", module))
         else:
             chassis, lidar = free_port(), free_port()
-            from sim.bench.episode import load_config
-            from sim.realtime import OdomFrame
-            from sim.scenario import load as load_scenario
-            svc = load_config().service
-            scenario = load_scenario(a.scenario or svc.scenario)
-            seed = svc.seed if a.seed is None else a.seed
-            run = svc.run if getattr(a, "run", None) is None else a.run
-            ep = scenario.draw(seed, run)
-            self.goal = (*OdomFrame(ep.start).goal(ep.goal), ep.goal_tolerance_m)
-            self.timeout_s = ep.timeout_s
-            self.scenario_name = scenario.name
-            self._add("sim", _py("-m", "sim"), DOMPI__SIM__SERVICE__CHASSIS=f"tcp:127.0.0.1:{chassis}",
-                      DOMPI__SIM__SERVICE__LIDAR=f"tcp:127.0.0.1:{lidar}",
-                      DOMPI__SIM__SERVICE__SCENARIO=a.scenario or svc.scenario, DOMPI__SIM__SERVICE__SEED=seed,
-                      DOMPI__SIM__SERVICE__RUN=run)
+            # the episode (scenario, seed, run) is the sim's to draw: it says which on
+            # --check-config (check_configs), and the goal and time limit come from there
+            chosen = [*(["--scenario", a.scenario] if a.scenario else []),
+                      *(["--seed", str(a.seed)] if a.seed is not None else []),
+                      *(["--run", str(a.run)] if getattr(a, "run", None) is not None else [])]
+            self._add("sim", _py("-m", "sim", *chosen), DOMPI__SIM__SERVICE__CHASSIS=f"tcp:127.0.0.1:{chassis}",
+                      DOMPI__SIM__SERVICE__LIDAR=f"tcp:127.0.0.1:{lidar}")
             self._add("lidar", _py("-m", "services.lidar"), LIDAR_PORT=f"socket://127.0.0.1:{lidar}")
             self._add("tracker", _py("-m", "services.tracker"))
             self._add("planner", _py("-m", "services.planner"))
@@ -100,7 +92,7 @@ class Stack:
         if goal:
             theta = goal[2] if len(goal) > 2 else None
             self.goal = (float(goal[0]), float(goal[1]), theta, a.tolerance)
-            if not self.timeout_s:           # --hardware has no scenario to take a limit from
+            if a.hardware:                   # no scenario to take a time limit from
                 self.timeout_s = HARDWARE_GOAL_TIMEOUT_S
         if a.rerun or a.rerun_spawn:
             viz = ["--spawn"] if a.rerun_spawn else ["--save", str(Path(a.rerun).resolve())]
@@ -151,16 +143,17 @@ class Stack:
         its line, instead of a half-started stack and a restart loop."""
         checks = {name: subprocess.Popen(self.children[name].argv + ["--check-config"],
                                          env=self.children[name].env, stdin=subprocess.DEVNULL,
-                                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                         text=True)
+                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
                   for name in self.services}
         refused = []
         for name, proc in checks.items():
             try:
-                _, err = proc.communicate(timeout=120)
+                out, err = proc.communicate(timeout=120)
             except subprocess.TimeoutExpired:
                 proc.kill()
-                err = "its configuration check did not finish in 120 s"
+                out, err = "", "its configuration check did not finish in 120 s"
+            if name == "sim" and proc.returncode == 0:
+                self._take_episode(out)
             if proc.returncode != 0:
                 lines = [ln for ln in (err or "").strip().splitlines() if ln.strip()]
                 last = re.sub(r"^\[[\w.]+\]\s+(ERROR|CRITICAL)\s+", "", lines[-1]) if lines else \
@@ -168,6 +161,19 @@ class Stack:
                 refused.append(f"{name}: {last}")
         if refused:
             raise UserError("refused to start, a configuration is bad:\n  " + "\n  ".join(refused))
+
+    def _take_episode(self, out: str) -> None:
+        """The sim's account of its episode (``python -m sim --check-config``): the goal in odom
+        and the time limit, unless --goal gave them."""
+        try:
+            ep = json.loads(out.strip().splitlines()[-1])
+        except (ValueError, IndexError):
+            raise UserError(f"the sim's configuration check said no episode: {out.strip()[-200:]!r}") from None
+        self.scenario_name = ep["scenario"]
+        self.timeout_s = ep["timeout_s"]
+        if not getattr(self.args, "goal", None):
+            x, y, theta = ep["goal"]
+            self.goal = (x, y, theta, ep["goal_tolerance_m"])
 
     def supervise(self, stopping: bool) -> None:
         now = time.monotonic()

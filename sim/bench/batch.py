@@ -21,7 +21,8 @@ import numpy as np
 from dompi.msgs import SAFETY_LIMITING
 
 from ..scenario import load as load_scenario
-from .episode import EpisodeConfig, load_config, run_episode, stream
+from ..config import SimConfig, load_config
+from .episode import run_episode, stream
 from .registry import make_planner, make_tracks
 
 
@@ -41,7 +42,7 @@ def scenario_episode(name_or_path: str, seed: int, run: int):
 
 
 @functools.lru_cache(maxsize=1)
-def _config() -> EpisodeConfig:
+def _config() -> SimConfig:
     return load_config()
 
 

@@ -12,19 +12,17 @@ from __future__ import annotations
 import copy
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from dompi.config import load, param
 from dompi.msgs import Goal
 from dompi.planning import Command, Footprint, Observation
 
-from ..lidar import LidarModel, LidarParams
+from ..config import SimConfig
+from ..lidar import LidarModel
 from ..pedestrians import Crowd
-from ..robot import DiffDriveRobot, RobotParams
+from ..robot import DiffDriveRobot
 from ..scenario import SCENARIO_STREAM, Episode
-from ..service_params import SimServiceParams
 from ..world import World
 from . import metrics
 
@@ -40,27 +38,12 @@ def stream(seed: int, run: int, name: str) -> np.random.Generator:
     return np.random.default_rng([seed, run, STREAMS[name]])
 
 
-@dataclass(frozen=True)
-class EpisodeConfig:
-    """The ``sim`` section of config/params.yaml."""
-
-    control_dt_s: float = param(0.05, gt=0.0)
-    counterfactual_horizon_s: float = param(10.0, gt=0.0)
-    robot: RobotParams = param(RobotParams())
-    lidar: LidarParams = param(LidarParams())
-    service: SimServiceParams = param(SimServiceParams())
-
-
-def load_config() -> EpisodeConfig:
-    return load().section("sim", EpisodeConfig)
-
-
 class _Run:
     """The state of one simulated robot: its world, planner, track source, safety layer (or
     None) and random streams."""
 
     def __init__(self, episode: Episode, world: World, planner, tracks, lidar: LidarModel,
-                 lidar_rng, ped_rng, cfg: EpisodeConfig, safety=None):
+                 lidar_rng, ped_rng, cfg: SimConfig, safety=None):
         self.episode, self.world, self.planner, self.tracks = episode, world, planner, tracks
         self.safety = safety
         self.decision = None
@@ -130,7 +113,7 @@ def _close(run: "_Run | None") -> None:
     return None
 
 
-def make_safety(params, cfg: EpisodeConfig):
+def make_safety(params, cfg: SimConfig):
     """The base bridge's safety layer for the lockstep loop: its command period is the control step."""
     import dataclasses
 
@@ -140,14 +123,14 @@ def make_safety(params, cfg: EpisodeConfig):
 
 
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
-                cfg: EpisodeConfig | None = None, record: bool = True, observer=None,
+                cfg: SimConfig | None = None, record: bool = True, observer=None,
                 safety=None) -> dict:
     """Run one episode to success, collision or timeout; returns its metrics (see metrics.py).
     ``record`` keeps the pedestrians' positions at every step, for plots; ``observer(world,
     scan, tracks, planner, cmd)``, if given, sees every step before the world advances;
     ``safety`` (``SafetyParams``, or None for none) puts the safety layer between the planner
     and the robot."""
-    cfg = cfg or EpisodeConfig()
+    cfg = cfg or SimConfig()
     wall0 = time.perf_counter()
     fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
     robot = DiffDriveRobot(cfg.robot, *episode.start)

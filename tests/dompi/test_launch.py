@@ -28,9 +28,13 @@ def test_sim_stack_points_the_services_at_the_simulated_devices(tmp_path):
     assert lidar["LIDAR_PORT"] == f"socket://127.0.0.1:{lidar_port}"
     assert bridge["DOMPI__BASE_BRIDGE__STATE_FILE"].startswith(str(tmp_path))
     assert all(c.env["DOMPI_ROUTER"] == s.endpoint for c in s.children.values())
-    # crossing_walk's goal, in the odom frame (the start pose is its origin)
+    assert s.children["sim"].argv[-4:] == ["--scenario", "crossing_walk", "--seed", "0"]
+    # the sim draws the episode and says which on --check-config: crossing_walk's goal in odom
+    assert s.goal is None
+    s.check_configs()
     x, y, theta, tol = s.goal
     assert math.hypot(x, y) > 5.0 and tol > 0.0
+    assert s.scenario_name == "crossing_walk" and s.timeout_s > 0.0
 
 
 def test_hardware_stack_runs_the_services_on_the_configured_devices(tmp_path):
@@ -48,8 +52,9 @@ def test_a_goal_on_the_command_line_replaces_the_scenarios(tmp_path):
     assert s.goal == (4.0, -1.0, None, 0.25)
     assert s.timeout_s == HARDWARE_GOAL_TIMEOUT_S == 120.0    # not 0 (a 60 s limit)
     s = Stack(args(run_dir=str(tmp_path), goal=[3.0, 0.0, 1.5], tolerance=0.4))
-    assert s.goal == (3.0, 0.0, 1.5, 0.4)
-    assert s.timeout_s > 0.0                                 # the scenario's limit
+    s.check_configs()
+    assert s.goal == (3.0, 0.0, 1.5, 0.4)                    # not the scenario's
+    assert s.timeout_s > 0.0                                 # but the scenario's limit
 
 
 class _Bus:

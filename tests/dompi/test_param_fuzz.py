@@ -21,11 +21,11 @@ from services.lidar.params import LidarParams
 from services.planner.params import PlannerParams
 from services.tracker.params import TrackerParams
 from services.viz.params import VizParams
-from sim.bench.episode import EpisodeConfig
+from sim.config import SimConfig
 
 SECTIONS = {"zenoh": ZenohParams, "node": NodeParams, "lidar": LidarParams, "tracker": TrackerParams,
             "planner": PlannerParams, "base_bridge": BaseBridgeParams, "safety": SafetyParams,
-            "sim": EpisodeConfig, "viz": VizParams}
+            "sim": SimConfig, "viz": VizParams}
 
 
 def leaves(cls, prefix=()):

@@ -100,7 +100,8 @@ def test_standard_mppi_without_path_or_map_drives_round_the_box_of_static():
     """The live case in the lockstep bench: no route and no map given, the straight line runs
     into the block; without replanning the robot stops at it (the issue's mppi run)."""
     from sim.bench.batch import scenario_episode
-    from sim.bench.episode import load_config, run_episode
+    from sim.bench.episode import run_episode
+    from sim.config import load_config
     from sim.bench.registry import make_planner, make_tracks
 
     class Mapless:

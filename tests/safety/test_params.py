@@ -9,7 +9,7 @@ import pytest
 
 from dompi.config import REPO_ROOT, load
 from dompi.safety import SafetyParams
-from sim.bench.episode import load_config
+from sim.config import load_config
 
 
 def firmware_param(name: str) -> float:
