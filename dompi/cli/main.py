@@ -394,7 +394,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="time the whole cycle as this variant runs it (its K, T, lane, pace), "
                         "e.g. do_mppi_yield; --samples and --steps are then the variant's")
     p.add_argument("--json", metavar="FILE", help="write the results here")
-    p.set_defaults(func=_call("services.planner.bench", absolute=True))
+    p.set_defaults(func=_call("sim.bench.planner_cycle", absolute=True))
 
     p = bsub.add_parser("tracker", help="the tracker against simulated ground truth",
                         description="Run the tracker on the simulator's scans of each scenario "
@@ -435,7 +435,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = bsub.add_parser("lidar", help="RPLIDAR revolution decoding and scan building, per revolution")
     p.add_argument("--json", metavar="FILE",
                    help="write the results here (make bench writes results/bench_lidar.json)")
-    p.set_defaults(func=_call("services.lidar.bench", absolute=True))
+    p.set_defaults(func=_call("sim.bench.lidar_decode", absolute=True))
 
     p = bsub.add_parser("sim", help="speed of the simulator and of the harness",
                         description="Time one world step with 5 pedestrians and an 800-beam scan, "

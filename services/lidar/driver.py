@@ -11,7 +11,7 @@ import time
 
 import serial
 
-from . import protocol as P
+from dompi import rplidar as P
 
 
 class LidarError(Exception):

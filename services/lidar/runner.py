@@ -11,7 +11,7 @@ from typing import Callable
 
 from dompi.logs import Throttle
 
-from . import protocol as P
+from dompi import rplidar as P
 from .driver import LidarError, RplidarDriver
 from .params import LidarParams
 from .stream import ExpressStream, Revolution, StandardStream, StreamCounters

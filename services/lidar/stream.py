@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import protocol as P
+from dompi import rplidar as P
 
 LOCK_NODES = 4          # consecutive valid nodes needed to trust the alignment after a resync
 

@@ -28,7 +28,7 @@ from typing import Protocol
 import numpy as np
 
 from dompi import logs
-from services.lidar import protocol as P
+from dompi import rplidar as P
 from sim.lidar import cast_rays
 
 from .serial_endpoint import SerialEndpoint, parse_tcp

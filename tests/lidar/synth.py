@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from services.lidar import protocol as P
+from dompi import rplidar as P
 
 
 def revolutions(n_revs: int, per_rev: int, seed: int = 0):

@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from services.lidar import protocol as P
+from dompi import rplidar as P
 from services.lidar.params import LidarParams
 from services.lidar.runner import LidarRunner
 from sim.devices.rplidar import RplidarEmulator

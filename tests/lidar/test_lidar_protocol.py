@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from services.lidar import protocol as P
+from dompi import rplidar as P
 
 
 def test_requests_match_the_published_bytes():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from synth import chunks, express_bytes, revolutions, standard_bytes
 
-from services.lidar import protocol as P
+from dompi import rplidar as P
 from services.lidar.stream import ExpressStream, StandardStream
 
 PER_REV = 800

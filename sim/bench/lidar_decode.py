@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import protocol as P
-from .params import LidarParams
-from .scan_builder import ScanBuilder
-from .stream import ExpressStream, StandardStream
+from dompi import rplidar as P
+from services.lidar.params import LidarParams
+from services.lidar.scan_builder import ScanBuilder
+from services.lidar.stream import ExpressStream, StandardStream
 
 
 def _revolution_bytes(mode: str, per_rev: int, n_revs: int) -> bytes:

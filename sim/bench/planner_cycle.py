@@ -18,11 +18,11 @@ import numpy as np
 from dompi.msgs import Track
 from dompi.planning import Footprint
 
-from .costmap import LocalCostmap
-from .do_mppi import load_params
-from .mppi.critics.dynamic_obstacles import predict
-from .mppi.optimizer import Optimizer
-from .reference_path import straight_line
+from services.planner.costmap import LocalCostmap
+from services.planner.do_mppi import load_params
+from services.planner.mppi.critics.dynamic_obstacles import predict
+from services.planner.mppi.optimizer import Optimizer
+from services.planner.reference_path import straight_line
 
 
 def scene(obstacles: int, params):
@@ -52,9 +52,9 @@ def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int
 
     from dompi.config import load
 
-    from .lane import LaneShift
-    from .mppi.critics.dynamic_obstacles import growth
-    from .variants import apply
+    from services.planner.lane import LaneShift
+    from services.planner.mppi.critics.dynamic_obstacles import growth
+    from services.planner.variants import apply
 
     if variant:
         params = apply(load().raw.get("planner") or {}, variant)
