@@ -8,6 +8,7 @@ it the same way. ``reset`` hands it its own random stream, so a seeded episode i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Protocol
 
 import numpy as np
@@ -59,6 +60,34 @@ class Observation:
     scan_pose: np.ndarray | None = None
     tracks: list[Track] = field(default_factory=list)
     static_map: OccupancyGrid | None = None
+
+
+class Status(str, Enum):
+    """What a planner says it is doing: the head of ``LocalPlan.status`` (and of a Command's
+    ``info["status"]``), a detail after it (``blocked: no progress for 10 s``). On the wire it
+    stays text; readers take it apart with :meth:`of`, never by matching strings of their own."""
+
+    OK = "ok"
+    EVADING = "evading"                      # every sample would collide: the least bad one
+    ALL_SAMPLES_COLLIDE = "all samples collide"   # stopped
+    GOAL_REACHED = "goal reached"
+    BLOCKED = "blocked"                      # no progress, or the path shut by structure
+    IDLE = "idle"                            # no goal
+    GOAL_REFUSED = "goal refused"            # e.g. a frame the planner does not support
+    STALE = "stale"                          # an input too old to plan on
+    WAITING = "waiting"                      # an input not seen yet
+
+    def says(self, detail: str | None = None) -> str:
+        """The status text: the head, then ``: detail`` if there is one."""
+        return self.value if not detail else f"{self.value}: {detail}"
+
+    @classmethod
+    def of(cls, text: str) -> "Status | None":
+        """The status a text starts with (the longest head that fits), or None."""
+        for s in sorted(cls, key=lambda s: -len(s.value)):
+            if text == s.value or text.startswith(s.value + ":") or text.startswith(s.value + " "):
+                return s
+        return None
 
 
 @dataclass

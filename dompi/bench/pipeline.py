@@ -22,6 +22,7 @@ from ..launch.monitor import Monitor
 from ..launch.up import Stack
 from ..msgs import CmdVel, LocalPlan, Scan, Tracks
 from ..node import Node
+from ..planning import Status
 from ..tools.stats import query_stats
 
 
@@ -77,7 +78,7 @@ def run(args) -> int:
         monitor.send_goal(*stack.goal)
         t0 = time.monotonic()
         while time.monotonic() - t0 < args.duration:
-            if monitor.seen.status.startswith("goal reached"):
+            if Status.of(monitor.seen.status) is Status.GOAL_REACHED:
                 break
             time.sleep(0.1)
         elapsed = time.monotonic() - t0

@@ -7,6 +7,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from ..planning import Status
+
 ODOMETRY_ALLOWANCE_M = 0.15     # the planner stops on odometry; the sim checks on ground truth
 
 
@@ -63,7 +65,7 @@ class Goals:
         pose = monitor.pose()
         if g.sent_at is not None and pose is not None:
             d = math.hypot(pose[0] - g.x, pose[1] - g.y)
-            if monitor.seen.status.startswith("goal reached") and d <= g.tolerance + ODOMETRY_ALLOWANCE_M:
+            if Status.of(monitor.seen.status) is Status.GOAL_REACHED and d <= g.tolerance + ODOMETRY_ALLOWANCE_M:
                 g.reached_at, g.distance_m = now, d
                 lines.append(f"goal reached {now - g.sent_at:.1f} s after it was sent")
         return lines

@@ -12,6 +12,7 @@ import numpy as np
 from ..geometry import rect_circle_distance
 from ..msgs import SAFETY_LIMITING, BaseState, CmdVel, Goal, LocalPlan, Odometry, Safety, SimTruth
 from ..node import Node
+from ..planning import Status
 
 
 @dataclass
@@ -91,7 +92,7 @@ class Monitor:
         s, now = self.seen, time.monotonic()
         return all(s.alive.get(n) for n in ("tracker", "planner", "base_bridge")) \
             and s.odom is not None and now - s.odom_at < 0.5 \
-            and s.status.startswith("idle: no goal") and now - s.status_at < 0.5
+            and Status.of(s.status) is Status.IDLE and now - s.status_at < 0.5
 
     def take_goals(self) -> list[Goal]:
         """The goals heard on the bus since the last call (ours included)."""

@@ -6,6 +6,7 @@ import sys
 import time
 
 from ..msgs import Goal, LocalPlan
+from ..planning import Status
 from . import connect
 
 
@@ -34,7 +35,7 @@ def run(args) -> int:
         while time.monotonic() < deadline and not any(r.stamp > sent for r in replies):
             node.dispatch_once(0.02)
         answer = next((r.status for r in replies if r.stamp > sent), "")
-        if answer.startswith("goal refused"):
+        if Status.of(answer) is Status.GOAL_REFUSED:
             print(f"dompi goal: refused by the planner: {answer.removeprefix('goal refused: ')}",
                   file=sys.stderr)
             return 1

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from dompi.planning import Command, Observation
+from dompi.planning import Command, Observation, Status
 
 from .costmap import LocalCostmap
 from .mppi.critics.dynamic_obstacles import growth, predict
@@ -126,7 +126,7 @@ class MPPIPlanner:
         heading_ok = obs.goal.theta is None or abs(math.remainder(th - obs.goal.theta, math.tau)) \
             <= obs.goal.yaw_tolerance
         if goal_distance <= obs.goal.tolerance and heading_ok:
-            return Command(0.0, 0.0, {"status": "goal reached"})
+            return Command(0.0, 0.0, {"status": Status.GOAL_REACHED.value})
         # plan the reference path again only for a new goal or a new given path, never per cycle
         # a given path by its content: an id() is reused once the old array is collected
         key = (obs.goal.x, obs.goal.y,
@@ -183,7 +183,7 @@ class MPPIPlanner:
         self.last = result
         # "blocked" says why the robot cannot go on; a stop for collision says more, and wins
         blocked = self.replanner.blocked if self.replanner is not None else None
-        status = result.status if result.status == "all samples collide" else blocked or result.status
+        status = result.status if result.status == Status.ALL_SAMPLES_COLLIDE.value else blocked or result.status
         return Command(result.v, result.w, {"status": status})
 
 

@@ -19,6 +19,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from dompi.planning import Status
+
 from .params import ReplanParams
 from .reference_path import resample
 
@@ -79,11 +81,11 @@ class Replanner:
         """The robot's approach to the goal; stalled for ``stall_s`` is said in ``blocked``."""
         if self._best_at is None or goal_distance < self._best_distance - self.p.progress_m:
             self._best_distance, self._best_at = goal_distance, t
-            if self.blocked and self.blocked.startswith("blocked: no progress"):
+            if self.blocked and self.blocked.startswith(Status.BLOCKED.says("no progress")):
                 self.blocked = None
         elif t - self._best_at > self.p.stall_s and not self.blocked:
-            self.blocked = (f"blocked: no progress for {t - self._best_at:.0f} s "
-                            f"({goal_distance:.1f} m from the goal)")
+            self.blocked = Status.BLOCKED.says(f"no progress for {t - self._best_at:.0f} s "
+                                               f"({goal_distance:.1f} m from the goal)")
 
     def check(self, t: float, path: np.ndarray, start_index: int, pose, costmap,
               tracks=()) -> np.ndarray | None:
@@ -97,7 +99,7 @@ class Replanner:
         d = self._distance(costmap, ahead[:, 0], ahead[:, 1])
         hit = np.flatnonzero(d < self.clearance_m)
         if not len(hit):
-            if self.blocked and self.blocked.startswith("blocked: the path"):
+            if self.blocked and self.blocked.startswith(Status.BLOCKED.says("the path")):
                 self.blocked = None
             return None
         self._last_try = t
@@ -112,8 +114,8 @@ class Replanner:
         past = clear[clear >= end]
         if not len(past):
             where = rest[0]
-            self.blocked = (f"blocked: the path is shut at ({where[0]:.1f}, {where[1]:.1f}) "
-                            f"and no clear point past it in the local costmap")
+            self.blocked = Status.BLOCKED.says(f"the path is shut at ({where[0]:.1f}, {where[1]:.1f}) "
+                                               f"and no clear point past it in the local costmap")
             return None
         target = first + int(past[0])
         res = costmap.res
@@ -122,8 +124,8 @@ class Replanner:
                           cell(path[target, 0], path[target, 1]), self.clearance_m)
         if cells is None:
             where = path[first]
-            self.blocked = (f"blocked: no way round the obstacle at ({where[0]:.1f}, {where[1]:.1f}) "
-                            f"in the local costmap")
+            self.blocked = Status.BLOCKED.says(f"no way round the obstacle at ({where[0]:.1f}, "
+                                               f"{where[1]:.1f}) in the local costmap")
             return None
         self.blocked = None
         pts = np.array([[costmap.origin[0] + (c + 0.5) * res, costmap.origin[1] + (r + 0.5) * res]

@@ -18,7 +18,7 @@ import numpy as np
 
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Scan, Tracks
 from dompi.node import Node, run_service, service_parser
-from dompi.planning import Footprint, Observation
+from dompi.planning import Footprint, Observation, Status
 from dompi.deskew import deskew
 from dompi.pose_history import PoseHistory
 
@@ -29,6 +29,9 @@ from .variants import VARIANTS, with_variant
 
 GOAL_FRAMES = ("odom",)    # the frames a goal may be given in: the planner plans in odom
 
+
+# statuses of a cycle that ran the optimizer: its result goes into local_plan
+OPTIMIZER_RAN = (Status.OK, Status.EVADING, Status.ALL_SAMPLES_COLLIDE, Status.BLOCKED)
 
 class CycleStats:
     """Cycle times since the warm-up: count, how many over the slow limit, p50/p99/max over
@@ -114,8 +117,9 @@ class PlannerService:
         if msg.frame_id not in GOAL_FRAMES:
             # taking it as odom would drive somewhere else than meant: refuse, and say so
             self.goal = None
-            self.refused = (f"goal refused: frame {msg.frame_id!r} is not supported "
-                            f"(goals are in {', '.join(GOAL_FRAMES)}; there is no map frame yet)")
+            self.refused = Status.GOAL_REFUSED.says(
+                f"frame {msg.frame_id!r} is not supported (goals are in {', '.join(GOAL_FRAMES)}; "
+                "there is no map frame yet)")
             self.node.log.warning("%s", self.refused)
             return
         self.refused = None
@@ -126,16 +130,16 @@ class PlannerService:
 
     def stale_reason(self, now: float) -> str | None:
         if self.goal is None:
-            return self.refused or "idle: no goal"
+            return self.refused or Status.IDLE.says("no goal")
         checks = [("odom", self.odom, self.p.odom_timeout_s), ("scan", self.scan, self.p.scan_timeout_s)]
         if self.planner.dynamic:
             checks.append(("tracks", self.tracks, self.p.tracks_timeout_s))
         for name, msg, limit in checks:
             if msg is None:
-                return f"waiting for {name}"
+                return f"{Status.WAITING.value} for {name}"
             age = now - msg.stamp
             if age > limit:
-                return f"stale {name}: {age:.2f} s old (limit {limit:g} s)"
+                return f"{Status.STALE.value} {name}: {age:.2f} s old (limit {limit:g} s)"
         return None
 
     def step(self) -> None:
@@ -154,7 +158,7 @@ class PlannerService:
             goal=self.goal, path=np.zeros((0, 3)), footprint=self.footprint, scan=scan,
             scan_pose=scan_pose, tracks=list(self.tracks.tracks) if self.tracks else [])
         cmd = self.planner.plan(obs)
-        status = cmd.info.get("status", "ok")
+        status = cmd.info.get("status", Status.OK.value)
         self.cycles.add(self.planner.last_cycle_ms)
         if self.planner.last_cycle_ms > self.p.slow_cycle_ms:
             last = self.planner.last
@@ -164,7 +168,7 @@ class PlannerService:
                 parts += "; slowest critics " + ", ".join(f"{k} {v:.1f}" for k, v in critics)
             self.node.warn_throttled("slow-cycle", f"slow cycle: {self.planner.last_cycle_ms:.1f} ms "
                                                    f"(costmap {self.planner.last_costmap_ms:.1f}, {parts})")
-        if status == "goal reached":
+        if Status.of(status) is Status.GOAL_REACHED:
             if not self.reached_logged:
                 self.node.log.info("goal reached at x %.2f m, y %.2f m", o.x, o.y)
                 self.reached_logged = True
@@ -181,8 +185,7 @@ class PlannerService:
         source = self.tracks if self.planner.dynamic else self.scan
         self.node.publish("cmd_vel", CmdVel(v=v, w=w, source_stamp=source.stamp if source else 0.0))
         # the optimizer's result belongs in local_plan only when this cycle ran the optimizer
-        last = self.planner.last if status in ("ok", "evading", "all samples collide") \
-            or status.startswith("blocked") else None
+        last = self.planner.last if Status.of(status) in OPTIMIZER_RAN else None
         n = self.p.published_samples
         steps = self.planner.params.optimizer.steps
         self.node.publish("local_plan", LocalPlan(

@@ -135,3 +135,19 @@ def test_a_robot_carried_past_the_goal_turns_back_to_it(planner):
     pose, reached = drive(planner, (6.6, 0.9, 0.0), goal, 20.0)
     assert reached, f"still at {pose.round(2)} after 20 s"
     assert np.allclose(planner._window.path[-1, :2], [5.0, 0.0])
+
+
+def test_every_status_a_planner_says_is_one_of_the_interfaces_statuses(planner):
+    """Statuses are the interface's (dompi.planning.Status), and readers take them apart with
+    Status.of: a new status text a reader cannot name fails here."""
+    from dompi.planning import Status
+
+    said = [planner.plan(observation(goal=Goal(x=0.0, y=0.0))).info["status"],
+            planner.plan(observation()).info["status"]]
+    ring = np.full(720, 0.2, np.float32)
+    scan = Scan(stamp=2.0, angle_min=-math.pi, angle_increment=2 * math.pi / 720, ranges=ring)
+    said.append(planner.plan(observation(t=2.0, scan=scan, scan_pose=np.zeros(3))).info["status"])
+    assert [Status.of(s) for s in said] == [Status.GOAL_REACHED, Status.OK, Status.ALL_SAMPLES_COLLIDE]
+    assert Status.of(Status.BLOCKED.says("no progress for 10 s")) is Status.BLOCKED
+    assert Status.of("idle: no goal") is Status.IDLE and Status.of("okay") is None
+    assert Status.of("goal reached") is Status.GOAL_REACHED and Status.of("goal refused: x") is Status.GOAL_REFUSED

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from dompi.planning import Command, Observation
+from dompi.planning import Command, Observation, Status
 
 from ..params import DWAParams, PlannerParams, load_params
 
@@ -65,7 +65,7 @@ class DWA:
         p, lim = self.p, self.lim
         x, y, th = (float(v) for v in obs.pose)
         if math.hypot(obs.goal.x - x, obs.goal.y - y) <= obs.goal.tolerance:
-            return Command(0.0, 0.0, {"status": "goal reached"})
+            return Command(0.0, 0.0, {"status": Status.GOAL_REACHED.value})
         v0, w0 = (float(v) for v in obs.velocity)
         vs = np.linspace(max(lim.v_min_mps, v0 - lim.accel_mps2 * p.window_s),
                          min(lim.v_max_mps, v0 + lim.accel_mps2 * p.window_s), p.v_samples)

@@ -19,7 +19,7 @@ import math
 import casadi as ca
 import numpy as np
 
-from dompi.planning import Command, Observation
+from dompi.planning import Command, Observation, Status
 
 from ..params import MPCParams, PlannerParams, load_params
 
@@ -99,7 +99,7 @@ class MPC:
     def plan(self, obs: Observation) -> Command:
         x, y, th = (float(v) for v in obs.pose)
         if math.hypot(obs.goal.x - x, obs.goal.y - y) <= obs.goal.tolerance:
-            return Command(0.0, 0.0, {"status": "goal reached"})
+            return Command(0.0, 0.0, {"status": Status.GOAL_REACHED.value})
         if obs.t - self.last_solve_t >= self.p.solve_every_s - 1e-9:
             self._solve(obs, x, y, th)
         index = min(self.plan_age, self.p.steps - 1)

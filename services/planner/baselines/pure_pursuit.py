@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dompi.config import param
-from dompi.planning import Command, Observation
+from dompi.planning import Command, Observation, Status
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ class PurePursuit:
         x, y, theta = obs.pose
         dist_goal = math.hypot(obs.goal.x - x, obs.goal.y - y)
         if dist_goal <= obs.goal.tolerance:
-            return Command(0.0, 0.0, {"status": "goal reached"})
+            return Command(0.0, 0.0, {"status": Status.GOAL_REACHED.value})
         path = obs.path[:, :2] if len(obs.path) else np.array([[obs.goal.x, obs.goal.y]])
         d = np.hypot(path[self._progress:, 0] - x, path[self._progress:, 1] - y)
         self._progress += int(np.argmin(d))

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.signal import savgol_coeffs
 
+from dompi.planning import Status
+
 from ..params import PlannerParams
 from .critic_data import CriticData
 from .critics import (ConstraintCritic, DynamicObstaclesCritic, GoalAngleCritic, GoalCritic,
@@ -164,7 +166,7 @@ class Optimizer:
             self.noise.prefetch()
             self.nominal[:] = 0.0
             self.history[:] = 0.0
-            return CycleResult(0.0, 0.0, "all samples collide", np.zeros((o.steps, 3), np.float32),
+            return CycleResult(0.0, 0.0, Status.ALL_SAMPLES_COLLIDE.value, np.zeros((o.steps, 3), np.float32),
                                self.trajectories[best].copy(), costs[best].astype(np.float32),
                                critic_ms, {})
         nominal = self.nominal + weighted_noise(mppi_weights(costs, o.temperature), eps)
@@ -175,8 +177,8 @@ class Optimizer:
         v, w = float(nominal[0, 0]), float(nominal[0, 1])
         # Every sample meeting a person is no reason to stop in their way: the weights still
         # prefer the samples that meet them least and latest, which is the evasive manoeuvre.
-        status = "evading" if costs.min() >= o.collision_cost else "ok"
-        self._evading = status == "evading"   # escapes join the samples from the next cycle
+        status = (Status.EVADING if costs.min() >= o.collision_cost else Status.OK).value
+        self._evading = status == Status.EVADING.value   # escapes join the samples from the next cycle
         optimal = self._optimal_rollout(state, velocity, nominal)
         samples = self.trajectories[best].copy()
         self.history = np.vstack([self.history[1:], nominal[:1]])
