@@ -4,6 +4,7 @@ holds a Zenoh session), their output prefixed with their name, restarted when th
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -73,13 +74,18 @@ class Child:
         self._reader.start()
 
     def _relay(self, proc: subprocess.Popen) -> None:
-        own = f"[{self.name}] "
+        # "[sim] INFO x" is shown as "sim        | INFO x", and a sub-logger's "[sim.devices] INFO
+        # x" as "sim        | INFO devices: x": one prefix format for every line
+        own = re.compile(rf"^\[{re.escape(self.name)}(?:\.([\w.]+))?\] (\w+) (.*)$")
         with open(self.log_dir / f"{self.name}.log", "a", encoding="utf-8", errors="replace") as log:
             for raw in proc.stdout:
                 line = raw.decode("utf-8", "replace").rstrip("\n")
                 log.write(line + "\n")
                 log.flush()
-                self.last_line = line[len(own):] if line.startswith(own) else line
+                m = own.match(line)
+                if m:
+                    line = f"{m.group(2)} {m.group(1)}: {m.group(3)}" if m.group(1) else f"{m.group(2)} {m.group(3)}"
+                self.last_line = line
                 if self.echo:
                     say(f"{self.name:<11}| {self.last_line}")
 

@@ -80,3 +80,22 @@ def test_the_status_line_shows_the_safety_layer_and_counts_its_interventions():
     m.on_safety(Safety(action="clear", v_requested=0.8, v=0.8))
     m.on_safety(Safety(action="no_scan", v_requested=0.5, v=0.0))
     assert m.seen.safety_limits == 2
+
+
+def test_every_child_line_has_one_prefix_format(tmp_path, capsys):
+    """`[sim] INFO x` shows as `sim        | INFO x`, a sub-logger's `[sim.devices] INFO y` as
+    `sim        | INFO devices: y`; other lines as they are; the log file keeps them raw."""
+    import sys
+
+    from dompi.launch.children import Child
+
+    lines = ["[sim] INFO x", "[sim.devices] INFO y", "[simx] INFO z", "plain"]
+    c = Child("sim", [sys.executable, "-c", "print(%r)" % "\n".join(lines)], dict(os.environ), tmp_path)
+    c.start()
+    c.proc.wait(30)
+    c._reader.join(10)
+    out = capsys.readouterr().out.splitlines()
+    assert out == ["sim        | INFO x", "sim        | INFO devices: y", "sim        | [simx] INFO z",
+                   "sim        | plain"]
+    assert (tmp_path / "sim.log").read_text().splitlines() == lines
+    assert c.last_line == "plain"
