@@ -99,3 +99,15 @@ def test_every_child_line_has_one_prefix_format(tmp_path, capsys):
                    "sim        | plain"]
     assert (tmp_path / "sim.log").read_text().splitlines() == lines
     assert c.last_line == "plain"
+
+
+def test_the_status_line_is_cut_to_the_terminal_width(monkeypatch, capsys):
+    import shutil
+
+    from dompi.launch import children
+
+    monkeypatch.setattr(shutil, "get_terminal_size", lambda fallback=(200, 24): os.terminal_size((40, 24)))
+    children.show_status("x" * 100)
+    drawn = capsys.readouterr().out.replace("\r\033[K", "").rstrip("\r")
+    assert len(drawn) == 39 and drawn.endswith("…"), repr(drawn)
+    children.show_status("")

@@ -65,6 +65,7 @@ def test_stats_shows_a_nodes_counters(spawn):
     stats = spawn("stats", "sub", cli=True)
     assert stats.popen.wait(20) == 0, stats.stderr()
     data = json.loads(stats.stdout())
+    assert "connected" not in stats.stderr() and "closed" not in stats.stderr(), stats.stderr()
     assert data["node"] == "sub"
     assert data["subscriptions"]["odom"]["received"] > 0
     pub.terminate_timed()

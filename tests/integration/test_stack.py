@@ -144,6 +144,7 @@ def test_crossing_walk_end_to_end_with_its_recording(up_factory, tmp_path):
     warnings = [f"{n}: {ln}" for n, text in logs.items() for ln in text.splitlines()
                 if ("WARNING" in ln or "ERROR" in ln) and not any(e in ln for e in expected)]
     assert not warnings, warnings
+    assert "goal received: 1 person starts walking" in logs["sim"]
     rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
     assert subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True).returncode == 0
     listing = subprocess.run([rerun, "rrd", "print", str(rrd)], capture_output=True, text=True).stdout
