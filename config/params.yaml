@@ -50,6 +50,8 @@ sim:
     hold_until_goal: true         # people wait for the first goal
 
 planner:
+  critics: [constraint, goal, goal_angle, path_align, path_follow, path_angle, prefer_forward,
+            obstacles, dynamic_obstacles]   # which score, in this order (services/planner/mppi/critics/)
   limits:                         # one set for DO-MPPI, MPPI, DWA and MPC (§2.3; chassis accels)
     v_min_mps: -0.1
     v_max_mps: 0.8

@@ -123,7 +123,10 @@ def parse_section(cls: type, data: Any, section: str, source: str = "params.yaml
         value = _coerce(data[name], hints[name], where)
         _check_rules(value, f.metadata, where)
         values[name] = value
-    return cls(**values)
+    try:
+        return cls(**values)
+    except ConfigError as exc:          # a check across keys (__post_init__): say where too
+        raise ConfigError(f"{source}: {exc}") from None
 
 
 # --------------------------------------------------------------------------- foundation sections

@@ -9,9 +9,11 @@ C_collision = 100000. Where the paper is silent the value is Nav2 MPPI's default
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 
 from dompi.config import ConfigError, param
+
+from .mppi.critics import CRITICS
 
 
 @dataclass(frozen=True)
@@ -37,99 +39,6 @@ class OptimizerParams:
     w_std_rps: float = param(0.4, gt=0.0)              # σ_ω (Nav2 wz_std)
     collision_cost: float = param(100000.0, gt=0.0)    # C_collision
     escape_samples: bool = param(False)                # stop, back off, side-step arcs always sampled
-
-
-@dataclass(frozen=True)
-class PathAlignParams:
-    enabled: bool = param(True)
-    weight: float = param(3.0, ge=0.0)
-    offset_from_furthest: int = param(20, ge=0)        # path points reached before it acts (Nav2)
-    trajectory_point_step: int = param(4, ge=1)        # score every n-th point (Nav2)
-
-
-@dataclass(frozen=True)
-class PathFollowParams:
-    enabled: bool = param(True)
-    weight: float = param(5.0, ge=0.0)
-    offset_from_furthest: int = param(6, ge=0)         # Nav2
-
-
-@dataclass(frozen=True)
-class PathAngleParams:
-    enabled: bool = param(True)
-    weight: float = param(4.0, ge=0.0)
-    offset_from_furthest: int = param(4, ge=0)         # Nav2
-    max_angle_to_furthest_rad: float = param(0.785, ge=0.0)
-
-
-@dataclass(frozen=True)
-class PreferForwardParams:
-    enabled: bool = param(True)
-    weight: float = param(7.0, ge=0.0)
-
-
-@dataclass(frozen=True)
-class GoalParams:
-    enabled: bool = param(True)
-    weight: float = param(5.0, ge=0.0)                 # Nav2
-    threshold_to_consider_m: float = param(1.0, gt=0.0)
-
-
-@dataclass(frozen=True)
-class GoalAngleParams:
-    enabled: bool = param(True)
-    weight: float = param(3.0, ge=0.0)                 # Nav2
-    threshold_to_consider_m: float = param(1.0, gt=0.0)
-
-
-@dataclass(frozen=True)
-class ObstaclesParams:
-    """The costmap critic: a huge cost on touching an obstacle, a critical cost inside the
-    collision margin, and a repulsion inside the inflation radius."""
-
-    enabled: bool = param(True)
-    critical_weight: float = param(20.0, ge=0.0)
-    repulsion_weight: float = param(1.5, ge=0.0)       # Nav2
-    collision_margin_m: float = param(0.10, ge=0.0)    # Nav2
-    inflation_radius_m: float = param(0.55, ge=0.0)
-
-
-@dataclass(frozen=True)
-class ConstraintParams:
-    enabled: bool = param(True)
-    weight: float = param(4.0, ge=0.0)                 # Nav2
-
-
-@dataclass(frozen=True)
-class DynamicObstaclesParams:
-    """The paper's DynamicObstaclesCritic, plus two switchable extensions measured in the bench."""
-
-    enabled: bool = param(True)
-    weight: float = param(10.0, ge=0.0)                # w_dyn
-    padding_m: float = param(0.10, ge=0.0)             # δ_padding
-    max_obstacles: int = param(16, ge=1)
-    max_range_m: float = param(8.0, gt=0.0)            # ignore tracks farther than this
-    confirmed_only: bool = param(True)
-    # Extension 1: grow R with the track's uncertainty, R(t) = r + δ + n_σ·σ(t), where σ(t)² is the
-    # position variance plus the velocity variance times the prediction time squared.
-    covariance_growth: bool = param(False)
-    covariance_sigmas: float = param(2.0, ge=0.0)
-    max_growth_m: float = param(0.5, ge=0.0)
-    # Extension 2: a soft cost inside a safety band beyond R, soft_weight × (band − gap)/band.
-    safety_band_m: float = param(0.0, ge=0.0)
-    soft_weight: float = param(20.0, ge=0.0)
-    # Beyond the paper (critics/dynamic_obstacles.py): a contact costs the steps left, and more
-    # the faster the rollout closes in; the growth and the band scale with the rollout's speed.
-    collision_until_end: bool = param(False)
-    contact_speed_steps: float = param(0.0, ge=0.0)   # extra steps of cost per m/s closing at contact
-    depth_steps: float = param(0.0, ge=0.0)           # ... and per 0.1 m of the deepest reach into a zone
-    speed_scaled: bool = param(False)
-    reaction_s: float = param(0.3, ge=0.0)            # growth over reaction + v / stop_decel
-    stop_decel_mps2: float = param(1.5, gt=0.0)
-    band_full_speed_mps: float = param(0.8, gt=0.0)   # the band is whole at this speed,
-    band_min_fraction: float = param(0.1, ge=0.0, le=1.0)  # and this share of it at rest
-    standing_speed_mps: float = param(0.2, ge=0.0)    # speed_scaled: slower tracks stand: their
-    standing_padding_m: float = param(0.05, ge=0.0)   #   padding, and no velocity growth
 
 
 @dataclass(frozen=True)
@@ -238,9 +147,7 @@ class FootprintParams:
 class ServiceParams:
     """The planner service's loop and its input timeouts."""
 
-    variant: str = param("do_mppi_yield", choices=(
-        "do_mppi", "mppi", "do_mppi_band", "do_mppi_cov", "do_mppi_plus", "do_mppi_long", "do_mppi_long_plus",
-        "do_mppi_yield"))
+    variant: str = param("do_mppi_yield")            # do_mppi, mppi or a name in variants.py
     rate_hz: float = param(20.0, gt=0.0)
     slow_cycle_ms: float = param(50.0, gt=0.0)        # logged with its stages and counted
     plan_on_perception: bool = param(True)            # also plan the moment fresh tracks (or a scan) arrive
@@ -251,27 +158,42 @@ class ServiceParams:
     published_samples: int = param(8, ge=0)           # sampled rollouts in local_plan
 
 
-@dataclass(frozen=True)
-class PlannerParams:
-    limits: LimitsParams = param(LimitsParams())
-    optimizer: OptimizerParams = param(OptimizerParams())
-    path_align: PathAlignParams = param(PathAlignParams())
-    path_follow: PathFollowParams = param(PathFollowParams())
-    path_angle: PathAngleParams = param(PathAngleParams())
-    prefer_forward: PreferForwardParams = param(PreferForwardParams())
-    goal: GoalParams = param(GoalParams())
-    goal_angle: GoalAngleParams = param(GoalAngleParams())
-    obstacles: ObstaclesParams = param(ObstaclesParams())
-    constraint: ConstraintParams = param(ConstraintParams())
-    dynamic_obstacles: DynamicObstaclesParams = param(DynamicObstaclesParams())
-    costmap: CostmapParams = param(CostmapParams())
-    path: PathParams = param(PathParams())
-    replan: ReplanParams = param(ReplanParams())
-    lane: LaneParams = param(LaneParams())
-    footprint: FootprintParams = param(FootprintParams())
-    service: ServiceParams = param(ServiceParams())
-    dwa: DWAParams = param(DWAParams())
-    mpc: MPCParams = param(MPCParams())
+# The critics' parameters are declared with the critics (services/planner/mppi/critics/): one
+# field per critic found there, named as the critic, so `planner.<name>` in params.yaml sets it.
+_CRITIC_ORDER = ("constraint", "goal", "goal_angle", "path_align", "path_follow", "path_angle",
+                 "prefer_forward", "obstacles", "dynamic_obstacles")   # the paper's, and Nav2's
+
+
+def _check_critics(self) -> None:
+    from .variants import NAMES            # the variants are listed there, once
+
+    if self.service.variant not in NAMES:
+        raise ConfigError(f"planner.service.variant must be one of {list(NAMES)} "
+                          f"(got {self.service.variant!r})")
+    unknown = [n for n in self.critics if n not in CRITICS]
+    if unknown:
+        raise ConfigError(f"planner.critics: {unknown[0]!r} is not a critic "
+                          f"(known: {', '.join(sorted(CRITICS))})")
+    if len(set(self.critics)) != len(self.critics):
+        raise ConfigError(f"planner.critics: a critic is listed twice ({self.critics})")
+
+
+PlannerParams = make_dataclass("PlannerParams", [
+    ("limits", LimitsParams, param(LimitsParams())),
+    ("optimizer", OptimizerParams, param(OptimizerParams())),
+    ("critics", list[str], param(list(_CRITIC_ORDER))),   # which critics score, in this order
+    *((name, cls.Params, param(cls.Params())) for name, cls in CRITICS.items()),
+    ("costmap", CostmapParams, param(CostmapParams())),
+    ("path", PathParams, param(PathParams())),
+    ("replan", ReplanParams, param(ReplanParams())),
+    ("lane", LaneParams, param(LaneParams())),
+    ("footprint", FootprintParams, param(FootprintParams())),
+    ("service", ServiceParams, param(ServiceParams())),
+    ("dwa", DWAParams, param(DWAParams())),
+    ("mpc", MPCParams, param(MPCParams())),
+], frozen=True, namespace={"__post_init__": _check_critics, "__module__": __name__,
+                           "__doc__": "The ``planner`` section: the optimizer, each critic's "
+                                      "parameters (declared by the critic), the rest of the planner."})
 
 
 def load_params() -> PlannerParams:

@@ -24,7 +24,7 @@ from dompi.pose_history import PoseHistory
 
 from .do_mppi import MPPIPlanner
 from .params import PlannerParams
-from .variants import VARIANTS, with_variant
+from .variants import NAMES, with_variant
 
 
 GOAL_FRAMES = ("odom",)    # the frames a goal may be given in: the planner plans in odom
@@ -199,7 +199,7 @@ class PlannerService:
 
 def main(argv: list[str] | None = None) -> int:
     parser = service_parser("python -m services.planner", "DO-MPPI local planner on the dompi bus.")
-    parser.add_argument("--variant", choices=["do_mppi", "mppi", *VARIANTS],
+    parser.add_argument("--variant", choices=NAMES,
                         help="override planner.service.variant")
     args = parser.parse_args(argv)
 

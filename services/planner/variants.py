@@ -30,6 +30,10 @@ VARIANTS = {
 }
 
 
+# every planner the service can run: the paper's two, then the variants above
+NAMES = ("do_mppi", "mppi", *VARIANTS)
+
+
 def merge(base: dict, extra: dict) -> dict:
     out = dict(base)
     for key, value in extra.items():

@@ -13,7 +13,7 @@ import numpy as np
 from dompi.errors import UserError
 from dompi.msgs import Track
 from services.planner.variants import VARIANTS as _VARIANT_OVERRIDES
-from services.planner.variants import merge as _merge
+from services.planner.variants import apply as apply_variant
 
 PLANNERS = {
     "pure_pursuit": "services.planner.baselines.pure_pursuit:PurePursuit",
@@ -38,12 +38,9 @@ def make_planner(name: str):
     planner_cls = getattr(importlib.import_module(module), cls)
     if overrides is None:
         return planner_cls()
-    from dompi.config import load, parse_section
+    from dompi.config import load
 
-    from services.planner.params import PlannerParams
-
-    cfg = load()
-    params = parse_section(PlannerParams, _merge(cfg.raw.get("planner") or {}, overrides), "planner")
+    params = apply_variant(load().raw.get("planner") or {}, name)
     planner = planner_cls(params)
     planner.name = name
     return planner

@@ -10,11 +10,14 @@ from hypothesis import strategies as st
 
 from dompi.msgs import Track
 from dompi.planning import Footprint
-from services.planner.mppi.critics import (DynamicObstaclesCritic, GoalAngleCritic, GoalCritic,
-                                           ObstaclesCritic, PathAlignCritic, PathFollowCritic,
-                                           PreferForwardCritic)
-from services.planner.mppi.critics.dynamic_obstacles import predict
-from services.planner.params import DynamicObstaclesParams, ObstaclesParams
+from services.planner.mppi.critics.dynamic_obstacles import (DynamicObstaclesCritic, DynamicObstaclesParams,
+                                                             predict)
+from services.planner.mppi.critics.goal import GoalCritic
+from services.planner.mppi.critics.goal_angle import GoalAngleCritic
+from services.planner.mppi.critics.obstacles import ObstaclesCritic, ObstaclesParams
+from services.planner.mppi.critics.path_align import PathAlignCritic
+from services.planner.mppi.critics.path_follow import PathFollowCritic
+from services.planner.mppi.critics.prefer_forward import PreferForwardCritic
 from services.planner.reference_path import straight_line
 
 from helpers import critic_data, params
@@ -33,7 +36,7 @@ def line_traj(y: float, speed: float = 0.8, T: int = 30, yaw: float = 0.0):
 def test_dynamic_critic_collision_matches_brute_force_geometry(x, y, yaw, ox, oy, r):
     traj = np.array([[[x, y, yaw]]], dtype=np.float32)
     data = critic_data(traj, obstacles=[[[ox, oy]]], radii=[[r]])
-    DynamicObstaclesCritic(DynamicObstaclesParams(), 100000.0).score(data)
+    DynamicObstaclesCritic(DynamicObstaclesParams(), collision_cost=100000.0).score(data)
     # brute force: the rectangle boundary sampled densely, plus "centre inside"
     c, s = math.cos(yaw), math.sin(yaw)
     u = np.linspace(-1, 1, 801)
@@ -60,12 +63,12 @@ def test_dynamic_critic_uses_the_prediction_at_each_step():
     centres[0, :, 0] = 0.8 * 0.05 * 21
     centres[0, :, 1] = np.linspace(-2.0, 2.0, T) - np.linspace(-2.0, 2.0, T)[20]
     data = critic_data(traj, obstacles=centres, radii=np.full((1, T), 0.4, np.float32))
-    DynamicObstaclesCritic(DynamicObstaclesParams(), 100000.0).score(data)
+    DynamicObstaclesCritic(DynamicObstaclesParams(), collision_cost=100000.0).score(data)
     assert data.costs[0] >= 10 * 100000.0, "w_dyn · C_collision per colliding step"
     # the same obstacle frozen where it is at step 0 (2 m to the side) is no collision
     frozen = np.repeat(centres[:, :1], T, axis=1)
     data = critic_data(traj, obstacles=frozen, radii=np.full((1, T), 0.4, np.float32))
-    DynamicObstaclesCritic(DynamicObstaclesParams(), 100000.0).score(data)
+    DynamicObstaclesCritic(DynamicObstaclesParams(), collision_cost=100000.0).score(data)
     assert data.costs[0] == 0.0
 
 
@@ -93,10 +96,10 @@ def test_soft_band_costs_a_near_miss_but_less_than_a_collision():
     near[0, :, 0], near[0, :, 1] = 0.6, 0.25 + 0.4 + 0.3  # 0.3 m beyond R from the robot's side
     band = DynamicObstaclesParams(safety_band_m=0.8)
     data = critic_data(traj, obstacles=near, radii=np.full((1, T), 0.4, np.float32))
-    DynamicObstaclesCritic(band, 100000.0).score(data)
+    DynamicObstaclesCritic(band, collision_cost=100000.0).score(data)
     assert 0 < data.costs[0] < 100.0
     data = critic_data(traj, obstacles=near, radii=np.full((1, T), 0.4, np.float32))
-    DynamicObstaclesCritic(DynamicObstaclesParams(), 100000.0).score(data)
+    DynamicObstaclesCritic(DynamicObstaclesParams(), collision_cost=100000.0).score(data)
     assert data.costs[0] == 0.0, "the paper's form has no soft cost"
 
 
@@ -124,13 +127,14 @@ def test_path_critics_prefer_the_path_and_progress_along_it():
     on, off, slow = line_traj(0.0), line_traj(0.5), line_traj(0.0, speed=0.2)
     controls = np.zeros((3, 30, 2), np.float32)
     controls[:2, :, 0], controls[2, :, 0] = 0.8, 0.2
-    for critic in (PathAlignCritic(params().path_align, 1.0), PathFollowCritic(params().path_follow, 1.0)):
+    for critic in (PathAlignCritic(params().path_align, goal_threshold_m=1.0),
+                   PathFollowCritic(params().path_follow, goal_threshold_m=1.0)):
         data = critic_data(np.stack([on, off, slow]), controls, path=path)
         assert data.furthest_reached >= 20
         critic.score(data)
         assert data.costs[0] < data.costs[1], f"{critic.name}: off the path must cost more"
     data = critic_data(np.stack([on, slow]), controls[[0, 2]], path=path)
-    PathFollowCritic(params().path_follow, 1.0).score(data)
+    PathFollowCritic(params().path_follow, goal_threshold_m=1.0).score(data)
     assert data.costs[0] < data.costs[1], "path_follow: progress must pay"
 
 
@@ -156,3 +160,30 @@ def test_prefer_forward_and_goal_terms():
     data = critic_data(np.stack([towards, turned]), goal=(0.8, 0.0, np.nan), goal_distance=0.5)
     GoalAngleCritic(params().goal_angle).score(data)
     assert not data.costs.any(), "a goal without a heading has no heading cost"
+
+
+def test_a_critic_is_one_module_and_one_name_in_the_list(tmp_path):
+    """Critics are found in their package and chosen by planner.critics: the optimizer scores
+    the listed ones in the listed order, and a name that is no critic is refused naming it."""
+    import pytest
+
+    from dompi.config import ConfigError
+    from services.planner.mppi.critics import CRITICS
+    from services.planner.mppi.optimizer import Optimizer
+
+    assert set(CRITICS) == {"constraint", "goal", "goal_angle", "path_align", "path_follow",
+                            "path_angle", "prefer_forward", "obstacles", "dynamic_obstacles"}
+    for name, cls in CRITICS.items():
+        assert cls.name == name and dataclasses_is(cls.Params) and hasattr(params(), name)
+    chosen = Optimizer(params(critics=["obstacles", "goal", "dynamic_obstacles"]), dynamic=True)
+    assert [c.name for c in chosen.critics] == ["obstacles", "goal", "dynamic_obstacles"]
+    plain = Optimizer(params(critics=["obstacles", "dynamic_obstacles"]), dynamic=False)
+    assert [c.name for c in plain.critics] == ["obstacles"]            # no tracks, no dynamic critic
+    with pytest.raises(ConfigError, match="planner.critics: 'nope' is not a critic"):
+        params(critics=["goal", "nope"])
+
+
+def dataclasses_is(cls) -> bool:
+    import dataclasses
+
+    return dataclasses.is_dataclass(cls)

@@ -9,10 +9,10 @@ import numpy as np
 
 from dompi.msgs import Track
 from services.planner.lane import LaneShift
-from services.planner.mppi.critics import DynamicObstaclesCritic
+from services.planner.mppi.critics.dynamic_obstacles import DynamicObstaclesCritic, DynamicObstaclesParams
 from services.planner.mppi.critics.dynamic_obstacles import growth, predict
 from services.planner.mppi.optimizer import Optimizer
-from services.planner.params import DynamicObstaclesParams, LaneParams
+from services.planner.params import LaneParams
 from services.planner.reference_path import straight_line
 
 from helpers import critic_data, params
@@ -40,7 +40,7 @@ def score(p, speeds, obstacles, radii, grow=None, tau=None):
     trajs, ctrls = zip(*(rollout(v) for v in speeds))
     data = critic_data(np.array(trajs), np.array(ctrls), obstacles=obstacles, radii=radii)
     data.obstacle_growth, data.obstacle_tau = grow, tau
-    DynamicObstaclesCritic(p, 100000.0).score(data)
+    DynamicObstaclesCritic(p, collision_cost=100000.0).score(data)
     return data.costs
 
 

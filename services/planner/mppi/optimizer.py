@@ -27,9 +27,7 @@ from dompi.planning import Status
 
 from ..params import PlannerParams
 from .critic_data import CriticData
-from .critics import (ConstraintCritic, DynamicObstaclesCritic, GoalAngleCritic, GoalCritic,
-                      ObstaclesCritic, PathAlignCritic, PathAngleCritic, PathFollowCritic,
-                      PreferForwardCritic)
+from .critics import CRITICS
 from .motion_model import rollout, rollout_serial
 from .noise import NoiseGenerator
 from .update import control_cost, weighted_noise
@@ -64,19 +62,9 @@ class Optimizer:
         o = params.optimizer
         self.o = o
         self.lim = lim = params.limits
-        goal_m = params.goal.threshold_to_consider_m
-        critics = [
-            ConstraintCritic(params.constraint, lim.v_min_mps, lim.v_max_mps, lim.w_max_rps),
-            GoalCritic(params.goal),
-            GoalAngleCritic(params.goal_angle),
-            PathAlignCritic(params.path_align, goal_m),
-            PathFollowCritic(params.path_follow, goal_m),
-            PathAngleCritic(params.path_angle, goal_m),
-            PreferForwardCritic(params.prefer_forward),
-            ObstaclesCritic(params.obstacles),
-        ]
-        if dynamic:
-            critics.append(DynamicObstaclesCritic(params.dynamic_obstacles, o.collision_cost))
+        # planner.critics chooses and orders them; a critic that needs tracks only with them
+        critics = [CRITICS[name](getattr(params, name), params) for name in params.critics
+                   if dynamic or not CRITICS[name].dynamic]
         self.critics = [c for c in critics if c.enabled]
         K, T = o.samples, o.steps
         self.controls = np.zeros((K, T, 2), dtype=np.float32)

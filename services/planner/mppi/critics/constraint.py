@@ -7,9 +7,19 @@ zone) and keeps the paper's term explicit: weight × Σ_t excess·Δt.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import Critic
+
+
+@dataclass(frozen=True)
+class ConstraintParams:
+    enabled: bool = param(True)
+    weight: float = param(4.0, ge=0.0)                 # Nav2
 
 
 @njit(parallel=True, cache=True)
@@ -24,10 +34,12 @@ def _score(controls, dt, v_min, v_max, w_max, weight, costs):
 
 class ConstraintCritic(Critic):
     name = "constraint"
+    Params = ConstraintParams
 
-    def __init__(self, params, v_min: float, v_max: float, w_max: float):
+    def __init__(self, params, planner=None, limits=None):
         super().__init__(params)
-        self.v_min, self.v_max, self.w_max = v_min, v_max, w_max
+        lim = limits if limits is not None else planner.limits
+        self.v_min, self.v_max, self.w_max = lim.v_min_mps, lim.v_max_mps, lim.w_max_rps
 
     def score(self, data) -> None:
         _score(data.controls, data.dt, self.v_min, self.v_max, self.w_max, self.p.weight, data.costs)

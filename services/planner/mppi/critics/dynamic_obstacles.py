@@ -29,13 +29,47 @@ Beyond the paper, for the encounters it does not test (each off in the paper's f
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
 
+from dompi.config import param
 from dompi.msgs import Track
 
 from .base import Critic
+
+
+@dataclass(frozen=True)
+class DynamicObstaclesParams:
+    """The paper's DynamicObstaclesCritic, plus two switchable extensions measured in the bench."""
+
+    enabled: bool = param(True)
+    weight: float = param(10.0, ge=0.0)                # w_dyn
+    padding_m: float = param(0.10, ge=0.0)             # δ_padding
+    max_obstacles: int = param(16, ge=1)
+    max_range_m: float = param(8.0, gt=0.0)            # ignore tracks farther than this
+    confirmed_only: bool = param(True)
+    # Extension 1: grow R with the track's uncertainty, R(t) = r + δ + n_σ·σ(t), where σ(t)² is the
+    # position variance plus the velocity variance times the prediction time squared.
+    covariance_growth: bool = param(False)
+    covariance_sigmas: float = param(2.0, ge=0.0)
+    max_growth_m: float = param(0.5, ge=0.0)
+    # Extension 2: a soft cost inside a safety band beyond R, soft_weight × (band − gap)/band.
+    safety_band_m: float = param(0.0, ge=0.0)
+    soft_weight: float = param(20.0, ge=0.0)
+    # Beyond the paper (critics/dynamic_obstacles.py): a contact costs the steps left, and more
+    # the faster the rollout closes in; the growth and the band scale with the rollout's speed.
+    collision_until_end: bool = param(False)
+    contact_speed_steps: float = param(0.0, ge=0.0)   # extra steps of cost per m/s closing at contact
+    depth_steps: float = param(0.0, ge=0.0)           # ... and per 0.1 m of the deepest reach into a zone
+    speed_scaled: bool = param(False)
+    reaction_s: float = param(0.3, ge=0.0)            # growth over reaction + v / stop_decel
+    stop_decel_mps2: float = param(1.5, gt=0.0)
+    band_full_speed_mps: float = param(0.8, gt=0.0)   # the band is whole at this speed,
+    band_min_fraction: float = param(0.1, ge=0.0, le=1.0)  # and this share of it at rest
+    standing_speed_mps: float = param(0.2, ge=0.0)    # speed_scaled: slower tracks stand: their
+    standing_padding_m: float = param(0.05, ge=0.0)   #   padding, and no velocity growth
 
 
 def _chosen(tracks: list[Track], robot_xy, params) -> list[Track]:
@@ -154,10 +188,14 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
 
 class DynamicObstaclesCritic(Critic):
     name = "dynamic_obstacles"
+    Params = DynamicObstaclesParams
 
-    def __init__(self, params, collision_cost: float):
+    dynamic = True
+
+    def __init__(self, params, planner=None, collision_cost: float | None = None):
         super().__init__(params)
-        self.collision_cost = collision_cost
+        self.collision_cost = collision_cost if collision_cost is not None \
+            else planner.optimizer.collision_cost
 
     def score(self, data) -> None:
         if data.obstacles.shape[0] == 0:

@@ -4,10 +4,20 @@ weight × mean_t ‖p_t − goal‖ (Nav2 GoalCritic)."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import Critic
+
+
+@dataclass(frozen=True)
+class GoalParams:
+    enabled: bool = param(True)
+    weight: float = param(5.0, ge=0.0)                 # Nav2
+    threshold_to_consider_m: float = param(1.0, gt=0.0)
 
 
 @njit(parallel=True, cache=True)
@@ -22,6 +32,7 @@ def _score(traj, gx, gy, weight, costs):
 
 class GoalCritic(Critic):
     name = "goal"
+    Params = GoalParams
 
     def score(self, data) -> None:
         # past the end of the path, nothing else pulls towards the goal: consider it at any range

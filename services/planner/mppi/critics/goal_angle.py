@@ -3,10 +3,20 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import Critic
+
+
+@dataclass(frozen=True)
+class GoalAngleParams:
+    enabled: bool = param(True)
+    weight: float = param(3.0, ge=0.0)                 # Nav2
+    threshold_to_consider_m: float = param(1.0, gt=0.0)
 
 
 @njit(parallel=True, cache=True)
@@ -22,6 +32,7 @@ def _score(traj, goal_yaw, weight, costs):
 
 class GoalAngleCritic(Critic):
     name = "goal_angle"
+    Params = GoalAngleParams
 
     def score(self, data) -> None:
         if data.goal_distance > self.p.threshold_to_consider_m or math.isnan(data.goal[2]):

@@ -13,13 +13,30 @@ the inflation radius, repulsion_weight × (radius − clearance) per step; both 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import Critic
 
 # The outline samples: corners and points along each side, in units of the half extents.
+
+
+@dataclass(frozen=True)
+class ObstaclesParams:
+    """The costmap critic: a huge cost on touching an obstacle, a critical cost inside the
+    collision margin, and a repulsion inside the inflation radius."""
+
+    enabled: bool = param(True)
+    critical_weight: float = param(20.0, ge=0.0)
+    repulsion_weight: float = param(1.5, ge=0.0)       # Nav2
+    collision_margin_m: float = param(0.10, ge=0.0)    # Nav2
+    inflation_radius_m: float = param(0.55, ge=0.0)
+
+
 _OUTLINE = np.array([[1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0],
                      [0.5, 1], [-0.5, 1], [-0.5, -1], [0.5, -1],
                      [1, 0.5], [1, -0.5], [-1, 0.5], [-1, -0.5]], dtype=np.float64)
@@ -78,6 +95,7 @@ def _score(traj, headings, field, x0, y0, res, hl, hw, outline, margin, inflatio
 
 class ObstaclesCritic(Critic):
     name = "obstacles"
+    Params = ObstaclesParams
 
     def score(self, data) -> None:
         collided = np.zeros(len(data.costs), dtype=np.bool_)

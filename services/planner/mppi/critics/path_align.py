@@ -10,11 +10,22 @@ search is windowed as in Nav2, which keeps this critic linear in K·T.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from numba import njit, prange
 
+from dompi.config import param
+
 from ..critic_data import nearest_index
 from .base import PathCritic
+
+
+@dataclass(frozen=True)
+class PathAlignParams:
+    enabled: bool = param(True)
+    weight: float = param(3.0, ge=0.0)
+    offset_from_furthest: int = param(20, ge=0)        # path points reached before it acts (Nav2)
+    trajectory_point_step: int = param(4, ge=1)        # score every n-th point (Nav2)
 
 
 @njit(cache=True, inline="always")
@@ -54,6 +65,7 @@ def _score(traj, path, step, weight, costs):
 
 class PathAlignCritic(PathCritic):
     name = "path_align"
+    Params = PathAlignParams
 
     def score(self, data) -> None:
         if not self.active(data):

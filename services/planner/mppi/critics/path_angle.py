@@ -5,10 +5,21 @@ angle between each trajectory's final heading and the bearing from its end to th
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import PathCritic
+
+
+@dataclass(frozen=True)
+class PathAngleParams:
+    enabled: bool = param(True)
+    weight: float = param(4.0, ge=0.0)
+    offset_from_furthest: int = param(4, ge=0)         # Nav2
+    max_angle_to_furthest_rad: float = param(0.785, ge=0.0)
 
 
 @njit(parallel=True, cache=True)
@@ -22,6 +33,7 @@ def _score(traj, px, py, weight, costs):
 
 class PathAngleCritic(PathCritic):
     name = "path_angle"
+    Params = PathAngleParams
 
     def score(self, data) -> None:
         if not self.active(data):

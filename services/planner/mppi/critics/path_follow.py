@@ -4,10 +4,20 @@ furthest one the batch reaches, weight × ‖p_T − path[furthest + offset]‖ 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import PathCritic
+
+
+@dataclass(frozen=True)
+class PathFollowParams:
+    enabled: bool = param(True)
+    weight: float = param(5.0, ge=0.0)
+    offset_from_furthest: int = param(6, ge=0)         # Nav2
 
 
 @njit(parallel=True, cache=True)
@@ -19,6 +29,7 @@ def _score(traj, px, py, weight, costs):
 
 class PathFollowCritic(PathCritic):
     name = "path_follow"
+    Params = PathFollowParams
 
     def score(self, data) -> None:
         if not self.active(data):

@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from numba import njit, prange
 
+from dompi.config import param
+
 from .base import Critic
+
+
+@dataclass(frozen=True)
+class PreferForwardParams:
+    enabled: bool = param(True)
+    weight: float = param(7.0, ge=0.0)
 
 
 @njit(parallel=True, cache=True)
@@ -20,6 +30,7 @@ def _score(controls, dt, weight, costs):
 
 class PreferForwardCritic(Critic):
     name = "prefer_forward"
+    Params = PreferForwardParams
 
     def score(self, data) -> None:
         _score(data.controls, data.dt, self.p.weight, data.costs)
