@@ -102,6 +102,11 @@ class MPPIPlanner:
                 self.plan(obs)
         self.reset(np.random.default_rng())
 
+    @property
+    def path(self) -> np.ndarray | None:
+        """The reference path the planner follows now (N×3, odom), or None before a goal."""
+        return self._window.path if self._window is not None else None
+
     def reference_path(self, obs: Observation) -> np.ndarray:
         """The path given in the observation, else A* on the static map, else a straight line."""
         if len(obs.path):

@@ -173,13 +173,13 @@ class PlannerService:
                 self.node.log.info("goal reached at x %.2f m, y %.2f m", o.x, o.y)
                 self.reached_logged = True
         self.publish(cmd.v, cmd.w, status, t0)
-        window = self.planner._window
+        path = self.planner.path
         # on change, and once a second after: a viewer or tool that joins late still gets it
-        if window is not None and (window.path is not self.published_path
-                                   or time.monotonic() - self._path_published_at > 1.0):
-            self.published_path = window.path
+        if path is not None and (path is not self.published_path
+                                 or time.monotonic() - self._path_published_at > 1.0):
+            self.published_path = path
             self._path_published_at = time.monotonic()
-            self.node.publish("plan", Path(poses=window.path.astype(np.float64)))
+            self.node.publish("plan", Path(poses=path.astype(np.float64)))
 
     def publish(self, v: float, w: float, status: str, t0: float) -> None:
         source = self.tracks if self.planner.dynamic else self.scan

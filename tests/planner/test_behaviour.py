@@ -88,7 +88,7 @@ def test_an_obstacle_on_the_robot_gives_a_finite_command(planner):
 def test_empty_path_and_no_map_fall_back_to_a_straight_line(planner):
     cmd = planner.plan(observation())
     assert finite(cmd)
-    path = planner._window.path
+    path = planner.path
     assert np.allclose(path[0, :2], [0, 0]) and np.allclose(path[-1, :2], [5, 0])
 
 
@@ -107,12 +107,12 @@ def test_all_samples_colliding_stop_and_say_so(planner):
 
 def test_the_reference_path_is_planned_once_per_goal_not_per_cycle(planner):
     planner.plan(observation())
-    window = planner._window
+    window = planner.path
     for t in range(3):
         planner.plan(observation(t=1.0 + 0.05 * t, path=np.zeros((0, 3))))  # a fresh empty array
-    assert planner._window is window
+    assert planner.path is window
     planner.plan(observation(goal=Goal(x=3.0, y=1.0)))
-    assert planner._window is not window, "a new goal gets a new path"
+    assert planner.path is not window, "a new goal gets a new path"
 
 
 def drive(planner, pose, goal, seconds, dt=0.05):
@@ -134,7 +134,7 @@ def test_a_robot_carried_past_the_goal_turns_back_to_it(planner):
     planner.plan(observation(goal=goal))                     # the line from (0, 0) to the goal
     pose, reached = drive(planner, (6.6, 0.9, 0.0), goal, 20.0)
     assert reached, f"still at {pose.round(2)} after 20 s"
-    assert np.allclose(planner._window.path[-1, :2], [5.0, 0.0])
+    assert np.allclose(planner.path[-1, :2], [5.0, 0.0])
 
 
 def test_every_status_a_planner_says_is_one_of_the_interfaces_statuses(planner):
