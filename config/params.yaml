@@ -2,7 +2,9 @@
 # Override any key with an environment variable DOMPI__<SECTION>__<KEY>=value, e.g.
 #   DOMPI__ZENOH__MODE=peer. DOMPI_ROBOT and DOMPI_ROUTER override robot and zenoh.router.
 
-robot: r1                      # key chunk: dompi/<robot>/<topic>
+robot:
+  id: r1                          # key chunk: dompi/<robot>/<topic> (DOMPI_ROBOT overrides)
+  footprint: {length_m: 0.60, width_m: 0.50}   # the body the planner, safety layer, viz and benches use
 
 zenoh:
   mode: client                 # client (through a router) or peer
@@ -136,7 +138,6 @@ planner:
     static_clearance_m: 0.10
     travel_cost: 0.5              # per m the robot must move sideways to a side
     switch_cost: 0.3              # per m the chosen side moves from last cycle's
-  footprint: {length_m: 0.60, width_m: 0.50}
   dwa:                            # baseline, tuned on `static`, then frozen
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
     v_samples: 11
@@ -260,8 +261,6 @@ base_bridge:
 safety:                           # the layer between the planner and CAN (dompi/safety), run by the
                                   # base bridge on every command and every scan, and by the lockstep bench
   enabled: true                   # false only to reproduce the paper's bench without it
-  footprint_length_m: 0.60
-  footprint_width_m: 0.50
   brake_decel_mps2: 3.0           # fields are sized with this; the firmware's quick-stop ramp is 6 m/s²
                                   # (firmware/core/params.c): half of it for floors, load and motor lag
   brake_yaw_decel_rps2: 6.0
@@ -305,7 +304,5 @@ lidar:                            # the RPLIDAR A2 service (services/lidar)
   health_retries: 3
 
 viz:                              # python -m services.viz (dompi up --rerun / --rerun-spawn)
-  footprint_length_m: 0.60
-  footprint_width_m: 0.50
   scan_every: 1
   plan_every: 2

@@ -26,7 +26,7 @@ from .errors import UserError
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_PATH = REPO_ROOT / "config" / "params.yaml"
-SECTIONS = ("zenoh", "node", "lidar", "tracker", "planner", "base_bridge", "safety", "sim", "bench", "viz")
+SECTIONS = ("robot", "zenoh", "node", "lidar", "tracker", "planner", "base_bridge", "safety", "sim", "bench", "viz")
 _ENV_PREFIX = "DOMPI__"
 _ENDPOINT = re.compile(r"^(tcp|udp|tls|quic|ws|unixsock-stream)/.+$")
 
@@ -154,6 +154,24 @@ class NodeParams:
 
 
 @dataclass(frozen=True)
+class FootprintParams:
+    """The robot's body, a rectangle about its rotation centre: the one footprint the planner,
+    the safety layer, the viewer, dompi up and the benches use (the simulator gives the body it
+    simulates its own size, ``sim.robot``, on purpose: a test may make them differ)."""
+
+    length_m: float = param(0.60, gt=0.0, le=10.0)
+    width_m: float = param(0.50, gt=0.0, le=10.0)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """The ``robot`` section: who the robot is on the bus, and its body."""
+
+    id: str = param(keys.DEFAULT_ROBOT)
+    footprint: FootprintParams = param(FootprintParams())
+
+
+@dataclass(frozen=True)
 class Config:
     """The loaded parameter tree; ``section()`` turns one section into its typed dataclass."""
 
@@ -163,6 +181,7 @@ class Config:
     zenoh: ZenohParams
     node: NodeParams
     sources: dict = field(default_factory=dict)
+    footprint: FootprintParams = field(default_factory=FootprintParams)
 
     def section(self, name: str, cls: type):
         if name not in SECTIONS:
@@ -237,23 +256,26 @@ def load(path: str | Path | None = None, env: Mapping[str, str] | None = None) -
     env = os.environ if env is None else env
     chosen = Path(path or env.get("DOMPI_CONFIG") or DEFAULT_PATH)
     raw = _read_yaml(chosen)
-    unknown = sorted(set(raw) - set(SECTIONS) - {"robot"})
+    unknown = sorted(set(raw) - set(SECTIONS))
     if unknown:
         raise ConfigError(
-            f"{chosen.name}: {unknown[0]} is not a known section "
-            f"(known: robot, {', '.join(SECTIONS)})"
+            f"{chosen.name}: {unknown[0]} is not a known section (known: {', '.join(SECTIONS)})"
         )
     sources: dict = {}
+    if isinstance(raw.get("robot"), str):          # `robot: r1`, the id alone
+        raw["robot"] = {"id": raw["robot"]}
     _apply_env(raw, env, sources)
     if env.get("DOMPI_ROUTER"):
         raw.setdefault("zenoh", {})["router"] = env["DOMPI_ROUTER"]
         sources["zenoh"] = f"DOMPI_ROUTER / {chosen.name}"
-    robot = env.get("DOMPI_ROBOT") or raw.get("robot") or keys.DEFAULT_ROBOT
+    robot_cfg = parse_section(RobotConfig, raw.get("robot"), "robot", sources.get("robot", chosen.name))
+    robot = env.get("DOMPI_ROBOT") or robot_cfg.id
     try:
         keys.check_robot(robot if isinstance(robot, str) else repr(robot))
     except ValueError as exc:
-        raise ConfigError(f"{chosen.name}: robot: {exc}") from None
+        where = "DOMPI_ROBOT" if env.get("DOMPI_ROBOT") else sources.get("robot", chosen.name)
+        raise ConfigError(f"{where}: robot.id: {exc}") from None
     zenoh_params = parse_section(ZenohParams, raw.get("zenoh"), "zenoh", sources.get("zenoh", chosen.name))
     node_params = parse_section(NodeParams, raw.get("node"), "node", sources.get("node", chosen.name))
     return Config(raw=raw, path=chosen, robot=robot, zenoh=zenoh_params, node=node_params,
-                  sources=sources)
+                  sources=sources, footprint=robot_cfg.footprint)

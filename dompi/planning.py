@@ -13,16 +13,22 @@ from typing import Protocol
 
 import numpy as np
 
+from .config import FootprintParams
 from .grid import OccupancyGrid
 from .msgs import Goal, Scan, Track
 
 
 @dataclass(frozen=True)
 class Footprint:
-    """The robot body as an oriented rectangle about its rotation centre, metres."""
+    """The robot body as an oriented rectangle about its rotation centre, metres; the defaults
+    are ``robot.footprint``'s (dompi.config.FootprintParams), where it is configured."""
 
-    length: float = 0.60
-    width: float = 0.50
+    length: float = FootprintParams.length_m
+    width: float = FootprintParams.width_m
+
+    @classmethod
+    def of(cls, params: FootprintParams) -> "Footprint":
+        return cls(params.length_m, params.width_m)
 
     @property
     def half_length(self) -> float:

@@ -48,7 +48,7 @@ def run(args) -> int:
     stack = Stack(ns)
     stack.start()
     node = Node("bench_pipeline", stack.cfg, robot=stack.robot, router=stack.endpoint)
-    monitor = Monitor(node, stack.services, (0.6, 0.5))
+    monitor = Monitor(node, stack.services, (stack.cfg.footprint.length_m, stack.cfg.footprint.width_m))
     scan_age, to_tracks, to_cmd, cycle = [], [], [], []
     cmd_times: list[float] = []
     seen_sources: set[float] = set()

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..config import load
 from ..msgs import Scan, Track
+from ..planning import Footprint
 from ..safety import SafetyLayer, SafetyParams
 
 
@@ -48,8 +49,9 @@ def _stats(xs: list[float]) -> dict:
 
 
 def run(args) -> int:
-    params = load().section("safety", SafetyParams)
-    layer = SafetyLayer(params)
+    cfg = load()
+    params = cfg.section("safety", SafetyParams)
+    layer = SafetyLayer(params, Footprint.of(cfg.footprint))
     layer.warm_up()
     rng = np.random.default_rng(args.seed)
     checks, scans, reports = [], [], []

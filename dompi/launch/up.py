@@ -243,8 +243,8 @@ def run(args) -> int:
     node = Node("up", stack.cfg, robot=stack.robot, router=stack.endpoint)
     if not os.environ.get("DOMPI_LOG"):      # up speaks in its own lines (say); no "[up] INFO"
         logging.getLogger("up").setLevel(logging.WARNING)
-    fp = stack.cfg.raw.get("planner", {}).get("footprint", {})
-    monitor = Monitor(node, stack.services, (float(fp.get("length_m", 0.6)), float(fp.get("width_m", 0.5))))
+    fp = stack.cfg.footprint
+    monitor = Monitor(node, stack.services, (fp.length_m, fp.width_m))
     node.start()
 
     t0 = time.monotonic()

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from ..msgs import SAFETY_ACTIONS, SAFETY_LIMITING
+from ..planning import Footprint
 
 from . import field as fld
 from .params import SafetyParams
@@ -87,9 +88,10 @@ def _rotate_into(xs, ys, src, dst):
 class SafetyLayer:
     """Feed it scans (``on_scan``) and tracks (``on_tracks``); ask it for every command (``limit``)."""
 
-    def __init__(self, params: SafetyParams):
+    def __init__(self, params: SafetyParams, footprint: Footprint | None = None):
         self.p = params
-        self.hl, self.hw = params.footprint_length_m / 2, params.footprint_width_m / 2
+        self.footprint = footprint or Footprint()       # robot.footprint, as the services load it
+        self.hl, self.hw = self.footprint.half_length, self.footprint.half_width
         self.counters = SafetyCounters()
         self._xs = np.zeros(0)
         self._ys = np.zeros(0)

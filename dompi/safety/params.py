@@ -43,9 +43,7 @@ class TrackSource:
 
 @dataclass(frozen=True)
 class SafetyParams:
-    enabled: bool = param(True)
-    footprint_length_m: float = param(0.60, gt=0.0, le=10.0)
-    footprint_width_m: float = param(0.50, gt=0.0, le=10.0)
+    enabled: bool = param(True)                  # the body is robot.footprint (dompi.config)
     brake_decel_mps2: float = param(3.0, gt=0.0, le=20.0)     # fields are sized with this; <= the
                                                               # firmware's quick-stop ramp (6 m/s²)
     brake_yaw_decel_rps2: float = param(6.0, gt=0.0, le=100.0)

@@ -14,6 +14,7 @@ import numpy as np
 
 from dompi.msgs import SAFETY_LIMITING, CmdVel, Safety, Scan, Tracks
 from dompi.node import Node, run_service, service_parser
+from dompi.planning import Footprint
 from dompi.safety import SafetyLayer, SafetyParams
 
 from . import checkpoint
@@ -61,7 +62,7 @@ class BaseBridgeService:
             node.log.warning("safety layer OFF (safety.enabled is false): commands go to the "
                              "chassis as the planner sends them")
             return None
-        layer = SafetyLayer(p)
+        layer = SafetyLayer(p, Footprint.of(node.config.footprint))
         layer.warm_up()
         node.log.info("safety layer on: braking %.1f m/s², latency %.2f s, margin %.2f m, scan "
                       "timeout %.2f s (%s)", p.brake_decel_mps2, layer.latency_s, p.margin_m,

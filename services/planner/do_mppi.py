@@ -41,16 +41,25 @@ class MPPIPlanner:
         self.background_noise = background_noise
         self.optimizer = Optimizer(params, dynamic)
         self.costmap = LocalCostmap(params.costmap)
-        self.lane = LaneShift(params.lane, params.footprint.width_m / 2) if params.lane.enabled else None
-        clearance = min(params.footprint.length_m, params.footprint.width_m) / 2 \
-            + params.obstacles.collision_margin_m
-        self.replanner = Replanner(params.replan, clearance, params.path.spacing_m) \
-            if params.replan.enabled else None
+        self.lane = None             # built for the footprint of the first observation (_fit)
+        self.replanner = None
+        self._footprint = None
         self._scan_stamp = None
         self._path_source = None
         self._window: PathWindow | None = None
         self.last = None  # the last CycleResult, for LocalPlan messages
         self.last_cycle_ms = float("nan")
+
+    def _fit(self, footprint) -> None:
+        """The lane and the replanner for this body (the observation's footprint, the one
+        the critics score with); made again only if it changes."""
+        if footprint == self._footprint:
+            return
+        p = self.params
+        self._footprint = footprint
+        self.lane = LaneShift(p.lane, footprint.half_width) if p.lane.enabled else None
+        clearance = footprint.inscribed_radius + p.obstacles.collision_margin_m
+        self.replanner = Replanner(p.replan, clearance, p.path.spacing_m) if p.replan.enabled else None
 
     def reset(self, rng: np.random.Generator) -> None:
         self.optimizer.reset(rng, background_noise=self.background_noise)
@@ -126,6 +135,7 @@ class MPPIPlanner:
         return cmd
 
     def _plan(self, obs: Observation) -> Command:
+        self._fit(obs.footprint)
         x, y, th = (float(v) for v in obs.pose)
         goal_distance = math.hypot(obs.goal.x - x, obs.goal.y - y)
         heading_ok = obs.goal.theta is None or abs(math.remainder(th - obs.goal.theta, math.tau)) \

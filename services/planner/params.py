@@ -136,14 +136,6 @@ class MPCParams:
 
 
 @dataclass(frozen=True)
-class FootprintParams:
-    """The robot body the planner assumes (the sim's body is sim.robot)."""
-
-    length_m: float = param(0.60, gt=0.0)
-    width_m: float = param(0.50, gt=0.0)
-
-
-@dataclass(frozen=True)
 class ServiceParams:
     """The planner service's loop and its input timeouts."""
 
@@ -187,7 +179,6 @@ PlannerParams = make_dataclass("PlannerParams", [
     ("path", PathParams, param(PathParams())),
     ("replan", ReplanParams, param(ReplanParams())),
     ("lane", LaneParams, param(LaneParams())),
-    ("footprint", FootprintParams, param(FootprintParams())),
     ("service", ServiceParams, param(ServiceParams())),
     ("dwa", DWAParams, param(DWAParams())),
     ("mpc", MPCParams, param(MPCParams())),

@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
                                                                        variant=args.variant))
 
     def build(node: Node, params: PlannerParams) -> None:
-        PlannerService(node, params, Footprint(params.footprint.length_m, params.footprint.width_m))
+        PlannerService(node, params, Footprint.of(node.config.footprint))
 
     return run_service("planner", "planner", PlannerParams, build, adjust, check_only=args.check_config)
 

@@ -9,7 +9,5 @@ from dompi.config import param
 
 @dataclass(frozen=True)
 class VizParams:
-    footprint_length_m: float = param(0.60, gt=0.0)
-    footprint_width_m: float = param(0.50, gt=0.0)
     scan_every: int = param(1, ge=1)          # draw every n-th scan
     plan_every: int = param(2, ge=1)          # draw every n-th local plan (20 Hz → 10 Hz)

@@ -14,6 +14,7 @@ import rerun as rr
 from dompi.geometry import rect_circle_distance
 from dompi.msgs import CmdVel, Goal, LocalPlan, Odometry, Path, Safety, Scan, SimTruth, Tracks
 from dompi.node import Node, run_service, service_parser
+from dompi.planning import Footprint
 from dompi.pose_history import PoseHistory
 
 from . import drawing
@@ -24,6 +25,7 @@ class VizService:
     def __init__(self, node: Node, p: VizParams):
         self.node = node
         self.p = p
+        self.footprint = Footprint.of(node.config.footprint)
         self.history = PoseHistory()
         self.pose = None
         self._n_scan = self._n_plan = 0
@@ -46,7 +48,7 @@ class VizService:
         self.history.add(m.stamp, (m.x, m.y, m.theta))
         self.pose = (m.x, m.y, m.theta)
         self._at(m.stamp)
-        drawing.robot(m.x, m.y, m.theta, self.p.footprint_length_m, self.p.footprint_width_m)
+        drawing.robot(m.x, m.y, m.theta, self.footprint.length, self.footprint.width)
 
     def on_scan(self, m: Scan) -> None:
         self._n_scan += 1
@@ -91,8 +93,8 @@ class VizService:
         nearest = None
         if len(m.pedestrians):
             p = m.pedestrians
-            gaps = rect_circle_distance(m.x, m.y, m.theta, self.p.footprint_length_m / 2,
-                                        self.p.footprint_width_m / 2, p[:, 0], p[:, 1], p[:, 4])
+            gaps = rect_circle_distance(m.x, m.y, m.theta, self.footprint.half_length,
+                                        self.footprint.half_width, p[:, 0], p[:, 1], p[:, 4])
             nearest = float(np.min(gaps))
         drawing.truth(m, nearest)
 

@@ -117,9 +117,11 @@ def make_safety(params, cfg: SimConfig):
     """The base bridge's safety layer for the lockstep loop: its command period is the control step."""
     import dataclasses
 
+    from dompi.config import load
     from dompi.safety import SafetyLayer
 
-    return SafetyLayer(dataclasses.replace(params, command_period_s=cfg.control_dt_s))
+    return SafetyLayer(dataclasses.replace(params, command_period_s=cfg.control_dt_s),
+                       Footprint.of(load().footprint))
 
 
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,

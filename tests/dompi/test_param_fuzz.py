@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dompi import config
-from dompi.config import ConfigError, NodeParams, ZenohParams, load
+from dompi.config import ConfigError, NodeParams, RobotConfig, ZenohParams, load
 from dompi.safety import SafetyParams
 from services.base_bridge.params import BaseBridgeParams
 from services.lidar.params import LidarParams
@@ -23,7 +23,7 @@ from services.tracker.params import TrackerParams
 from services.viz.params import VizParams
 from sim.config import SimConfig
 
-SECTIONS = {"zenoh": ZenohParams, "node": NodeParams, "lidar": LidarParams, "tracker": TrackerParams,
+SECTIONS = {"robot": RobotConfig, "zenoh": ZenohParams, "node": NodeParams, "lidar": LidarParams, "tracker": TrackerParams,
             "planner": PlannerParams, "base_bridge": BaseBridgeParams, "safety": SafetyParams,
             "sim": SimConfig, "viz": VizParams}
 

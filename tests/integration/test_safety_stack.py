@@ -95,7 +95,7 @@ def test_a_rogue_full_speed_command_at_a_wall_stops_short_with_the_margin(spawn,
         t = watch.last()
         rogue.close()
         p = load().section("safety", SafetyParams)
-        gap = (WALL_X - 0.05) - (t.x + p.footprint_length_m / 2)   # wall face to front bumper
+        gap = (WALL_X - 0.05) - (t.x + load().footprint.length_m / 2)   # wall face to front bumper
         peak = max(s.v for s in watch.truth)
         print(f"stopped at x {t.x:.3f}: {gap:.3f} m from the wall (margin {p.margin_m} m), "
               f"peak speed {peak:.2f} m/s")

@@ -23,7 +23,7 @@ PROBE = textwrap.dedent("""
     used = {type(c).__module__ for c in planner.optimizer.critics}
     used |= {"services.planner.costmap", "services.planner.mppi.motion_model",
              "services.planner.mppi.update", "services.planner.mppi.critic_data"}
-    planner.warm_up(Footprint(params.footprint.length_m, params.footprint.width_m))
+    planner.warm_up(Footprint())
     cold = []
     for name in sorted(used):
         module = importlib.import_module(name)

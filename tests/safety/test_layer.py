@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dompi.msgs import Scan, Track
+from dompi.planning import Footprint
 from dompi.safety import SafetyLayer, SafetyParams
 from dompi.safety import field as fld
 
@@ -40,7 +41,7 @@ def brake_and_check(xs, ys, v, w, p: SafetyParams, dt=0.002):
     ts = np.arange(0.0, t_stop + dt, dt)
     prog = np.where(ts <= lat, ts, lat + (ts - lat) - 0.5 * beta * (ts - lat) ** 2)
     prog = np.minimum(prog, lat + 0.5 / beta)
-    hl, hw = p.footprint_length_m / 2, p.footprint_width_m / 2
+    hl, hw = Footprint().half_length, Footprint().half_width
     worst = math.inf
     for q in prog:
         bx, by, th = fld._pose_at(v, w, q)
@@ -70,7 +71,7 @@ def test_braking_from_the_returned_command_never_reaches_a_return(pts, v, w, str
     p = SafetyParams()
     lay = SafetyLayer(p)
     xs, ys = np.array([q[0] for q in pts]), np.array([q[1] for q in pts])
-    hl, hw, m = p.footprint_length_m / 2, p.footprint_width_m / 2, p.margin_m
+    hl, hw, m = lay.hl, lay.hw, p.margin_m
     # the field is only promised for returns outside the margin, and beyond the lidar's minimum range
     keep = ~((np.abs(xs) <= hl + m + 1e-3) & (np.abs(ys) <= hw + m + 1e-3)) & (np.hypot(xs, ys) > 0.16)
     if not keep.any():
@@ -92,7 +93,7 @@ def test_straight_at_a_wall_the_speed_is_the_largest_that_stops_with_the_margin(
     lay = SafetyLayer(p)
     lay.on_scan(wall_scan(0.6), (0, 0, 0))
     d = lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0), velocity=(0.7, 0.0))
-    free = 0.6 - p.footprint_length_m / 2 - p.margin_m
+    free = 0.6 - lay.hl - p.margin_m
     lat, a = p.command_period_s + p.actuator_delay_s, p.brake_decel_mps2
     expected = a * (-lat + math.sqrt(lat * lat + 2 * free / a))
     assert d.action == "approach" and not d.quick_stop   # the robot (0.7 m/s) is below the limit

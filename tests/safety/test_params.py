@@ -8,7 +8,8 @@ import re
 import pytest
 
 from dompi.config import REPO_ROOT, load
-from dompi.safety import SafetyParams
+from dompi.planning import Footprint
+from dompi.safety import SafetyLayer, SafetyParams
 from sim.config import load_config
 
 
@@ -31,13 +32,15 @@ def test_the_fields_brake_no_harder_than_the_firmware_quick_stop_ramp():
     assert robot.quick_stop_yaw_decel_rps2 <= 2 * ramp / track
 
 
-def test_the_layer_guards_the_footprint_the_planner_and_the_sim_use():
+def test_one_footprint_for_the_layer_the_planner_and_the_viewer_and_the_sim_body_matches_it():
     cfg = load()
-    p = cfg.section("safety", SafetyParams)
-    fp = cfg.raw["planner"]["footprint"]
-    robot = load_config().robot
-    assert (p.footprint_length_m, p.footprint_width_m) == (fp["length_m"], fp["width_m"])
-    assert (p.footprint_length_m, p.footprint_width_m) == (robot.length_m, robot.width_m)
+    fp = cfg.footprint                                   # robot.footprint, the one definition
+    assert Footprint() == Footprint.of(fp)               # the code's default is the same body
+    robot = load_config().robot                          # the body the simulator simulates
+    assert (fp.length_m, fp.width_m) == (robot.length_m, robot.width_m)
+    moved = load(env={"DOMPI__ROBOT__FOOTPRINT__LENGTH_M": "0.8"})
+    assert moved.footprint.length_m == 0.8 and moved.robot == cfg.robot
+    assert SafetyLayer(cfg.section("safety", SafetyParams), Footprint.of(moved.footprint)).hl == 0.4
 
 
 @pytest.mark.parametrize("key,value,word", [
