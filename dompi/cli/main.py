@@ -92,6 +92,16 @@ def _topic(text: str) -> str:
     return topic
 
 
+_SECONDS = _within(0.0, 3600.0, "s", lo_open=True)
+
+
+def _graph_options(p: argparse.ArgumentParser) -> None:
+    """`dompi topics` and `dompi nodes`: how long to wait for answers, and the bus."""
+    p.add_argument("--wait", type=_SECONDS, default=2.0,
+                   help="seconds for the router and the nodes to answer (default 2)")
+    _bus_options(p)
+
+
 _COORD = _within(-1e6, 1e6, "m")          # the bounds every pose field of a message has
 _HEADING = _within(-1e3, 1e3, "rad")
 
@@ -143,6 +153,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
+    _bus_tools(sub)
+    _up(sub)
+    _benches(sub)
+    return parser
+
+
+def _bus_tools(sub) -> None:
+    """The router and the tools on the bus: echo, topics, nodes, hz, goal, stats, demo, health."""
     p = sub.add_parser("router", help="run the embedded zenoh router",
                        description="Run a zenoh router (zenoh-python in router mode) configured "
                                    "from config/zenoh-router.json5. Stop it with Ctrl-C.")
@@ -170,20 +188,15 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Listen on dompi/<robot>/** for --duration and list every topic "
                                    "seen or declared by a node: its message type, its rate, the "
                                    "nodes that publish and subscribe to it (ros2 topic list -v).")
-    p.add_argument("--duration", type=_within(0.0, 3600.0, "s", lo_open=True), default=2.0,
-                   help="seconds to listen (default 2)")
-    p.add_argument("--wait", type=_within(0.0, 3600.0, "s", lo_open=True), default=2.0,
-                   help="seconds for the router and the nodes to answer (default 2)")
-    _bus_options(p)
+    p.add_argument("--duration", type=_SECONDS, default=2.0, help="seconds to listen (default 2)")
+    _graph_options(p)
     p.set_defaults(func=_call("..tools.graph", "topics"))
 
     p = sub.add_parser("nodes", help="list the nodes alive on the bus and their topics",
                        description="List the nodes whose liveliness token is alive on "
                                    "dompi/<robot>/health/*, with the topics each publishes and "
                                    "subscribes to (from its stats; ros2 node list).")
-    p.add_argument("--wait", type=_within(0.0, 3600.0, "s", lo_open=True), default=2.0,
-                   help="seconds for the router and the nodes to answer (default 2)")
-    _bus_options(p)
+    _graph_options(p)
     p.set_defaults(func=_call("..tools.graph", "nodes"))
 
     p = sub.add_parser("hz", help="measure the rate of a topic",
@@ -239,6 +252,9 @@ def build_parser() -> argparse.ArgumentParser:
     _bus_options(p)
     p.set_defaults(func=_call("..tools.health"))
 
+
+def _up(sub) -> None:
+    """`dompi up`: the whole stack."""
     p = sub.add_parser("up", help="the whole stack, every service its own process",
                        description="Start the router and every service as separate processes "
                                    "(with --sim, the real-time simulator standing in for the "
@@ -269,6 +285,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="do not echo the services' logs")
     p.set_defaults(func=_call("..launch.up"))
 
+
+def _benches(sub) -> None:
+    """`dompi bench ...`: every benchmark."""
     bench = sub.add_parser("bench", help="benchmarks (print a table, write JSON)",
                            description="Benchmarks. Each prints a table and can write JSON.")
     bsub = bench.add_subparsers(dest="bench", metavar="BENCH", required=True)
@@ -443,7 +462,6 @@ def build_parser() -> argparse.ArgumentParser:
                                     "takes 2.5 ms a step.")
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("sim.bench.speed", absolute=True))
-    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
