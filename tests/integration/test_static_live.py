@@ -68,8 +68,8 @@ def test_no_confirmed_moving_track_on_static_structure_while_driving_and_turning
                     if t.confirmed and math.hypot(t.vx, t.vy) > 0.2}
         # Without de-skew and the free-space test there are dozens a drive; with a 1.5 s memory
         # pieces of wall coming out from behind boxes still "walked" in most drives. With 4 s:
-        # none in 10 of 11 drives measured, one in the eleventh (a wall piece between the shadows
-        # of a box and a pillar, 9.6 m off, at 0.45 m/s). The goal is none (still open).
+        # none in 10 of 11 drives measured, one in the eleventh (on the wall at (9.6, -3.65), at
+        # 0.45 m/s). The goal is none (still open).
         assert len(phantoms) <= 1, f"confirmed moving tracks on static structure: {phantoms}"
         print(f"confirmed movers on structure this drive: {phantoms}")
     finally:
