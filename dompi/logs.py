@@ -44,3 +44,27 @@ class Throttle:
         self._last[cause] = now
         self._logger.warning("%s%s", message, suffix, exc_info=exc_info)
         return True
+
+
+class DeviceWait:
+    """A device expected to come up after its service (the simulator, or a lidar plugged in
+    late): until it has opened once, a failure is said once, at info ("waiting for ..."); still
+    missing after ``grace_s``, or lost after it worked, each failure is a throttled warning."""
+
+    def __init__(self, logger: logging.Logger, throttle: Throttle, cause: str, grace_s: float = 10.0):
+        self._logger, self._throttle, self._cause = logger, throttle, cause
+        self._grace_s = grace_s
+        self._started = time.monotonic()
+        self._opened = self._said = False
+
+    def opened(self) -> None:
+        self._opened = True
+
+    def failed(self, waiting: str, warning: str) -> None:
+        """``waiting``: the info line while it is expected to be absent; ``warning`` otherwise."""
+        if not self._opened and time.monotonic() - self._started < self._grace_s:
+            if not self._said:
+                self._logger.info("%s", waiting)
+                self._said = True
+            return
+        self._throttle.warning(self._cause, warning)

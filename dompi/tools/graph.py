@@ -8,13 +8,13 @@ stats name the topic; a topic a node declared but nobody sent on in the window s
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 
 from .. import keys
 from ..msgs import DecodeError, decode_any
 from . import connect
+from .stats import query_all_stats
 from .topics import TOPIC_TYPES
 
 
@@ -26,16 +26,7 @@ def _alive(session, robot: str, timeout_s: float) -> list[str]:
 
 
 def _stats(session, robot: str, timeout_s: float) -> dict[str, dict]:
-    out = {}
-    for reply in session.get(keys.stats_pattern(robot), timeout=timeout_s):
-        if reply.ok is None:
-            continue
-        try:
-            data = json.loads(reply.ok.payload.to_bytes())
-        except ValueError:
-            continue
-        out[data.get("node") or keys.topic_of(str(reply.ok.key_expr)).removeprefix("stats/")] = data
-    return out
+    return {data["node"]: data for data in query_all_stats(session, robot, timeout_s)}
 
 
 def _table(rows: list[list[str]], head: list[str]) -> str:

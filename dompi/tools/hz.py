@@ -9,9 +9,9 @@ from collections import deque
 
 import zenoh
 
-from .. import keys
 from ..msgs import Message
 from ..node import Node
+from .stats import query_all_stats
 from .topics import type_for
 
 
@@ -53,16 +53,10 @@ def publisher_drops(session, robot: str, topic: str, timeout_s: float = 0.8) -> 
     revolutions, resynchronised bytes), from their stats queryables; "" when none answer."""
     parts = []
     try:
-        replies = list(session.get(keys.stats_pattern(robot), timeout=timeout_s))
+        every = query_all_stats(session, robot, timeout_s)
     except zenoh.ZError:          # no answer is not an error for hz
         return ""
-    for reply in replies:
-        if reply.ok is None:
-            continue
-        try:
-            stats = json.loads(reply.ok.payload.to_bytes())
-        except ValueError:
-            continue
+    for stats in every:
         if topic not in stats.get("published", {}):
             continue
         drops = {f"{k}": v for group in stats.values() if isinstance(group, dict)

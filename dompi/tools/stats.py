@@ -19,6 +19,22 @@ def query_stats(session: zenoh.Session, robot: str, service: str, timeout_s: flo
     return None
 
 
+def query_all_stats(session: zenoh.Session, robot: str, timeout_s: float = 2.0) -> list[dict]:
+    """The counters of every node on ``robot`` that answers within ``timeout_s`` (bad JSON
+    skipped); each carries its ``node`` name."""
+    out = []
+    for reply in session.get(keys.stats_pattern(robot), timeout=timeout_s):
+        if reply.ok is None:
+            continue
+        try:
+            data = json.loads(reply.ok.payload.to_bytes())
+        except ValueError:
+            continue
+        data.setdefault("node", keys.topic_of(str(reply.ok.key_expr)).removeprefix("stats/"))
+        out.append(data)
+    return out
+
+
 def run(args) -> int:
     node = connect("stats", args, args.timeout)
     if node is None:

@@ -16,12 +16,9 @@ from typing import Callable
 import can
 
 from dompi.devices import check_can_interface, check_serial_url
-from dompi.logs import Throttle
+from dompi.logs import DeviceWait, Throttle
 
 from .params import CanParams
-
-
-STARTUP_GRACE_S = 10.0      # a bus missing this long after start is worth a warning
 
 
 def bus_settings(p: CanParams, env=os.environ) -> dict:
@@ -46,6 +43,7 @@ class BusLink:
         self.settings = bus_settings(p)
         self.log = log
         self._throttle = Throttle(log, throttle_s)
+        self._device = DeviceWait(log, self._throttle, "open")
         self._on_open = on_open
         self._on_frame = on_frame          # a frame is queued (the service wakes its node)
         self.frames: queue.SimpleQueue[tuple[can.Message, float]] = queue.SimpleQueue()
@@ -56,7 +54,6 @@ class BusLink:
         self._thread = threading.Thread(target=self._run, name="can-link", daemon=True)
         self.opens = 0
         self.open_failures = 0
-        self._started = time.monotonic()
         self.tx_errors = 0
         self.rx_errors = 0
 
@@ -93,19 +90,14 @@ class BusLink:
             bus = can.Bus(**self.settings)
         except (can.CanError, OSError, ValueError) as exc:
             self.open_failures += 1
-            if self.opens == 0 and time.monotonic() - self._started < STARTUP_GRACE_S:
-                # expected at start (the adapter, or the simulated chassis, may come up after
-                # us): said once at info; still missing after the grace, or lost, a warning
-                if self.open_failures == 1:
-                    self.log.info("waiting for the CAN bus %s (%s); retrying every %g s",
-                                  self.describe, exc, self.p.reopen_s)
-                return False
-            self._throttle.warning("open", f"CAN bus {self.describe} unavailable: {exc}; "
-                                           f"retrying every {self.p.reopen_s:g} s")
+            every = f"retrying every {self.p.reopen_s:g} s"
+            self._device.failed(f"waiting for the CAN bus {self.describe} ({exc}); {every}",
+                                f"CAN bus {self.describe} unavailable: {exc}; {every}")
             return False
         with self._lock:
             self._bus = bus
         self.opens += 1
+        self._device.opened()
         self.log.info("CAN bus %s open", self.describe)
         self._on_open()
         return True

@@ -9,15 +9,13 @@ import time
 from dataclasses import asdict
 from typing import Callable
 
-from dompi.logs import Throttle
+from dompi.logs import DeviceWait, Throttle
 
 from dompi import rplidar as P
 from .driver import LidarError, RplidarDriver
 from .params import LidarParams
 from .stream import ExpressStream, Revolution, StandardStream, StreamCounters
 
-
-STARTUP_GRACE_S = 10.0      # a device missing this long after start is worth a warning
 
 class LidarRunner:
     def __init__(self, p: LidarParams, port: str, on_revolution: Callable[[Revolution, float, float], None],
@@ -27,10 +25,10 @@ class LidarRunner:
         self.on_revolution = on_revolution
         self.log = log
         self._throttle = Throttle(log, throttle_s)
+        self._device = DeviceWait(log, self._throttle, "session")
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="rplidar", daemon=True)
         self.sessions = 0
-        self._started = time.monotonic()
         self.failures = 0
         self.health_warnings = 0
         self.health_errors = 0
@@ -67,16 +65,9 @@ class LidarRunner:
                 self._session(driver)
             except LidarError as exc:
                 self.failures += 1
-                waited = time.monotonic() - self._started
-                if self.sessions == 0 and waited < STARTUP_GRACE_S:
-                    # expected at start (the device, or the simulator, may come up after us):
-                    # said once, at info; still missing after the grace, or lost after it
-                    # worked, it is a warning
-                    if self.failures == 1:
-                        self.log.info("waiting for the RPLIDAR on %s (%s); retrying every %g s",
-                                      self.port, exc, self.p.retry_s)
-                else:
-                    self._throttle.warning("session", f"RPLIDAR on {self.port}: {exc}; retrying every {self.p.retry_s:g} s")
+                every = f"retrying every {self.p.retry_s:g} s"
+                self._device.failed(f"waiting for the RPLIDAR on {self.port} ({exc}); {every}",
+                                    f"RPLIDAR on {self.port}: {exc}; {every}")
             finally:
                 driver.shutdown()
                 self._retire_stream()
@@ -121,6 +112,7 @@ class LidarRunner:
         d.start_scan(express)
         self.mode = "express" if express else "standard"
         self.sessions += 1
+        self._device.opened()
         self.log.info("RPLIDAR scanning (%s mode) on %s", self.mode, self.port)
         last_data = time.monotonic()
         rev_start = None
