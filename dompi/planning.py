@@ -90,10 +90,13 @@ class Status(str, Enum):
     @classmethod
     def of(cls, text: str) -> "Status | None":
         """The status a text starts with (the longest head that fits), or None."""
-        for s in sorted(cls, key=lambda s: -len(s.value)):
+        for s in _LONGEST_FIRST:
             if text == s.value or text.startswith(s.value + ":") or text.startswith(s.value + " "):
                 return s
         return None
+
+
+_LONGEST_FIRST = sorted(Status, key=lambda s: -len(s.value))   # "goal reached" before "goal"…
 
 
 @dataclass

@@ -94,10 +94,13 @@ class Replanner:
         business, not a reason for a new path: they are taken out first."""
         if costmap.origin is None or len(path) < 2 or t - self._last_try < self.p.min_interval_s:
             return None
-        costmap = _Structure(costmap, tracks)
         ahead = path[start_index:start_index + max(2, int(self.p.lookahead_m / self.spacing_m))]
-        d = self._distance(costmap, ahead[:, 0], ahead[:, 1])
-        hit = np.flatnonzero(d < self.clearance_m)
+        # the costmap's own field has every lethal cell the structure has, and more: clear there,
+        # clear of structure too, and the structure's field (a distance transform) is not needed
+        hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
+        if len(hit):
+            costmap = _Structure(costmap, tracks)
+            hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
         if not len(hit):
             if self.blocked and self.blocked.startswith(Status.BLOCKED.says("the path")):
                 self.blocked = None
@@ -105,8 +108,7 @@ class Replanner:
         self._last_try = t
         first = start_index + int(hit[0])
         rest = path[first:]
-        d_rest = self._distance(costmap, rest[:, 0], rest[:, 1])
-        inside = self._inside(costmap, rest[:, 0], rest[:, 1])
+        d_rest, inside = self._lookup(costmap, rest[:, 0], rest[:, 1])
         # past the blockage (its first run of too-close points), the first point that is clear
         free = np.flatnonzero(d_rest >= self.clearance_m)
         end = int(free[0]) if len(free) else len(rest)
@@ -136,20 +138,19 @@ class Replanner:
         return np.vstack([detour, path[target + 1:]]).astype(np.float32)
 
     @staticmethod
-    def _inside(costmap, x, y) -> np.ndarray:
+    def _lookup(costmap, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """(distance to structure, inside the costmap) at each point; inf outside."""
         c = np.floor((x - costmap.origin[0]) / costmap.res).astype(np.int64)
         r = np.floor((y - costmap.origin[1]) / costmap.res).astype(np.int64)
         n = costmap.distance.shape[0]
-        return (r >= 0) & (c >= 0) & (r < n) & (c < n)
+        inside = (r >= 0) & (c >= 0) & (r < n) & (c < n)
+        out = np.full(len(x), np.inf)
+        out[inside] = costmap.distance[r[inside], c[inside]]
+        return out, inside
 
     @classmethod
     def _distance(cls, costmap, x, y) -> np.ndarray:
-        inside = cls._inside(costmap, x, y)
-        out = np.full(len(x), np.inf)
-        c = np.floor((x[inside] - costmap.origin[0]) / costmap.res).astype(np.int64)
-        r = np.floor((y[inside] - costmap.origin[1]) / costmap.res).astype(np.int64)
-        out[inside] = costmap.distance[r, c]
-        return out
+        return cls._lookup(costmap, x, y)[0]
 
 
 class _Structure:
