@@ -212,7 +212,9 @@ def _bus_tools(sub) -> None:
     p = sub.add_parser("goal", help="send a navigation goal",
                        description="Publish a Goal at (X, Y) metres in the odom frame, with an "
                                    "optional final heading THETA in radians. Waits for a "
-                                   "subscriber; exits 1 if nobody listens.")
+                                   "subscriber and for the planner to say it took the goal; "
+                                   "exits 1 if nobody listens, the planner refuses the goal or "
+                                   "does not answer.")
     p.add_argument("x", type=_COORD, metavar="X")
     p.add_argument("y", type=_COORD, metavar="Y")
     p.add_argument("theta", type=_HEADING, nargs="?", default=None, metavar="THETA")
@@ -220,7 +222,7 @@ def _bus_tools(sub) -> None:
                    help="position tolerance, m")
     p.add_argument("--frame", default="odom", help="frame of X, Y (default odom)")
     p.add_argument("--wait", type=_within(0.0, 3600.0, "s"), default=3.0,
-                   help="seconds to wait for a subscriber")
+                   help="seconds to wait for a subscriber, and then for its answer")
     _bus_options(p)
     p.set_defaults(func=_call("..tools.goal"))
 

@@ -170,6 +170,8 @@ class LocalPlan(Message):
     ``trajectory`` is the chosen T×3 rollout [x, y, theta]; ``samples`` S×T×3 a few sampled
     rollouts with their ``sample_costs``; ``predictions`` M×T×2 the obstacle centres the dynamic
     critic assumed over the horizon; ``status`` is "ok" or the reason the command is zero.
+    ``goal_stamp`` is the stamp of the last goal the planner received, taken or refused (0 before
+    any): a sender knows its goal was heard, and whether taken, from the first status that names it.
     """
 
     TOPIC = "local_plan"
@@ -182,6 +184,7 @@ class LocalPlan(Message):
     predictions: np.ndarray = array("<f4", (None, None, 2), **_POS)
     status: str = text("ok")
     cycle_ms: float = f64(0.0, 0.0, 1e6)
+    goal_stamp: float = f64(**_STAMP)
 
     def _consistency(self):
         if len(self.sample_costs) != len(self.samples):

@@ -28,13 +28,17 @@ def run(args) -> int:
             return 1
         replies: list[LocalPlan] = []
         node.subscribe("local_plan", LocalPlan, replies.append, depth=8)
-        sent = time.time()
+        goal.stamp = time.time()     # the planner echoes it in local_plan.goal_stamp
         node.publish("goal", goal)
-        # the planner's next status says whether it took the goal (a refusal names why)
-        deadline = time.monotonic() + min(args.wait, 1.0)
-        while time.monotonic() < deadline and not any(r.stamp > sent for r in replies):
+        deadline = time.monotonic() + args.wait
+        # the first status that names this goal says whether the planner took it (a refusal, why)
+        while time.monotonic() < deadline and not any(r.goal_stamp == goal.stamp for r in replies):
             node.dispatch_once(0.02)
-        answer = next((r.status for r in replies if r.stamp > sent), "")
+        answer = next((r.status for r in replies if r.goal_stamp == goal.stamp), None)
+        if answer is None:
+            print(f"dompi goal: sent, but the planner on robot {node.robot} did not say it took "
+                  f"the goal within {args.wait:g} s", file=sys.stderr)
+            return 1
         if Status.of(answer) is Status.GOAL_REFUSED:
             print(f"dompi goal: refused by the planner: {answer.removeprefix('goal refused: ')}",
                   file=sys.stderr)

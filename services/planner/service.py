@@ -76,6 +76,7 @@ class PlannerService:
         self._path_published_at = -1e9
         self.reached_logged = False
         self.refused: str | None = None
+        self.goal_stamp = 0.0     # the last goal received, taken or refused: echoed in local_plan
         if self.p.numba_threads:
             import numba
             numba.set_num_threads(min(self.p.numba_threads, numba.config.NUMBA_NUM_THREADS))
@@ -114,6 +115,7 @@ class PlannerService:
         self.timer.next_due = time.monotonic() + self.timer.period_s
 
     def on_goal(self, msg: Goal) -> None:
+        self.goal_stamp = msg.stamp
         if msg.frame_id not in GOAL_FRAMES:
             # taking it as odom would drive somewhere else than meant: refuse, and say so
             self.goal = None
@@ -194,7 +196,8 @@ class PlannerService:
             sample_costs=last.sample_costs[:n] if last is not None
             else np.zeros(0, np.float32),
             predictions=last.predictions if last is not None else np.zeros((0, steps, 2), np.float32),
-            status=status[:256], cycle_ms=(time.perf_counter() - t0) * 1e3))
+            status=status[:256], cycle_ms=(time.perf_counter() - t0) * 1e3,
+            goal_stamp=self.goal_stamp))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -40,12 +40,13 @@ def test_hz_reports_the_rate(spawn, tmp_path):
     pub.terminate_timed()
 
 
-def test_goal_reaches_a_subscriber(spawn):
-    sub = spawn("sub")
+def test_goal_reaches_a_subscriber_and_says_that_no_planner_took_it(spawn):
+    sub = spawn("sub")          # hears every topic, but is no planner: it never answers a goal
     assert sub.wait_for("alive")
-    goal = spawn("goal", "4", "-2.5", "1.57", cli=True)
-    assert goal.popen.wait(20) == 0, goal.stderr()
-    assert "goal sent" in goal.stdout()
+    goal = spawn("goal", "4", "-2.5", "1.57", "--wait", "1", cli=True)
+    assert goal.popen.wait(20) == 1, goal.stderr()
+    assert "did not say it took the goal within 1 s" in goal.stderr()
+    assert "goal sent" not in goal.stdout()
     goals = [r for r in received(sub) if r["topic"] == "goal"]
     assert len(goals) == 1
     sub.terminate_timed()
