@@ -12,6 +12,7 @@ import sys
 from dompi.msgs import Odometry, Scan, Tracks
 from dompi.node import Node, run_service, service_parser
 from dompi.deskew import deskew
+from dompi.logs import DeviceWait, Throttle
 from dompi.pose_history import PoseHistory
 
 from .params import TrackerParams
@@ -25,10 +26,15 @@ class TrackerService:
         self.history = PoseHistory()
         self._last_stamp = -float("inf")
         self.old_scans = 0        # out of order or repeated stamps: dropped, never tracked backwards
+        self.unplaced_scans = 0   # before any odometry: nowhere to put them, dropped
+        # the lidar may start before the base: scans before the first odometry are expected then
+        self._odom_wait = DeviceWait(node.log, Throttle(node.log, node.config.node.log_throttle_s),
+                                     "no-odom")
         self._warm_up(params)
         node.subscribe("odom", Odometry, self.on_odom, depth=64)
         node.subscribe("scan", Scan, self.on_scan, depth=2)
-        node.add_counters("tracker", lambda: {"old_scans": self.old_scans})
+        node.add_counters("tracker", lambda: {"old_scans": self.old_scans,
+                                              "unplaced_scans": self.unplaced_scans})
 
     def _warm_up(self, params: TrackerParams) -> None:
         """Track a made-up walker for a few scans so the compiled kernels are ready before the
@@ -51,6 +57,7 @@ class TrackerService:
 
     def on_odom(self, msg: Odometry) -> None:
         self.history.add(msg.stamp, (msg.x, msg.y, msg.theta))
+        self._odom_wait.opened()
 
     def on_scan(self, scan: Scan) -> None:
         if scan.stamp <= self._last_stamp:
@@ -60,7 +67,10 @@ class TrackerService:
             return
         scan, pose = deskew(scan, self.history)
         if pose is None:
-            self.node.warn_throttled("no-odom", "scan dropped: no odometry yet to place it")
+            self.unplaced_scans += 1
+            self._odom_wait.failed("waiting for odometry: scans are dropped until it comes",
+                                   f"scan dropped: no odometry yet to place it "
+                                   f"({self.unplaced_scans} so far)")
             return
         self._last_stamp = scan.stamp
         tracks = self.tracker.update(scan, pose, scan.stamp)

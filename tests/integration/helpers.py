@@ -110,10 +110,11 @@ def kinematic_base(odom_for_s: str = "1e9") -> None:
     node.spin()
 
 
-def walker_scans(stale_every: str = "0") -> None:
+def walker_scans(stale_every: str = "0", odom_after_s: str = "0") -> None:
     """A robot standing at the origin (odom at 50 Hz) watching a person walk by at 1 m/s; with
     ``stale_every`` N > 0, every Nth scan after one carries an older stamp (and every Nth + 1 the
-    previous one's again): out of order and duplicated, as a restarted or buffering lidar sends."""
+    previous one's again): out of order and duplicated, as a restarted or buffering lidar sends.
+    Odometry starts ``odom_after_s`` after the scans, as when the lidar is up before the base."""
     from dompi.msgs import Odometry, Scan
 
     node = Node("walker_scans")
@@ -122,7 +123,8 @@ def walker_scans(stale_every: str = "0") -> None:
     state = {"n": 0, "t0": time.time()}
 
     def tick() -> None:
-        node.publish("odom", Odometry())
+        if time.time() - state["t0"] >= float(odom_after_s):
+            node.publish("odom", Odometry())
         state["n"] += 1
         if state["n"] % 5:
             return

@@ -66,3 +66,30 @@ def test_out_of_order_and_repeated_scans_are_dropped_counted_and_tracking_goes_o
     finally:
         tracker.close()
         node.close()
+
+
+def test_scans_before_the_first_odometry_are_waited_for_quietly_then_tracked(spawn):
+    from dompi.tools.stats import query_stats
+
+    got = []
+    node = Node("watch", load(), robot=spawn.robot, router=spawn.endpoint)
+    node.subscribe("tracks", Tracks, got.append, depth=64)
+    node.start()
+    tracker = Proc([sys.executable, "-m", "services.tracker"],
+                   bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "tracker")
+    try:
+        assert tracker.wait_for("warmed up", 60, stream="stderr"), tracker.stderr()
+        spawn("walker_scans", "0", "2.0")              # the lidar is up 2 s before the base
+        deadline = time.monotonic() + 40
+        while time.monotonic() < deadline and not any(t.confirmed for m in got[-3:] for t in m.tracks):
+            time.sleep(0.1)
+        assert any(t.confirmed for m in got[-3:] for t in m.tracks), tracker.stderr()
+        stats = query_stats(node.session, spawn.robot, "tracker") or {}
+        assert stats.get("tracker", {}).get("unplaced_scans", 0) >= 5, stats   # ~20 in 2 s at 10 Hz
+        err = tracker.stderr()
+        assert "INFO waiting for odometry: scans are dropped until it comes" in err, err
+        assert err.count("waiting for odometry") == 1, err
+        assert "WARNING" not in err, err
+    finally:
+        tracker.close()
+        node.close()
