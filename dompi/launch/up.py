@@ -133,6 +133,11 @@ class Stack:
                     raise UserError(f"the router could not listen on {self.endpoint} "
                                     f"(see {self.log_dir / 'router.log'}); is another one running? try --port 0")
                 time.sleep(0.05)
+        if not self.args.hardware:
+            # a run directory used again: the last run's checkpoint has the robot where that run
+            # left it, but a new simulated world starts it at the scenario's start (the file is
+            # for a bridge restarted during this run)
+            (self.run_dir / "odom.json").unlink(missing_ok=True)
         for name in self.services:
             self.children[name].start()
         self.write_state()

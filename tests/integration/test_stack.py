@@ -202,9 +202,17 @@ def test_router_restart_every_service_resumes_within_three_seconds(up_factory):
     assert not any(outcome["restarts"].get(s) for s in ("sim", "lidar", "tracker", "planner", "base_bridge"))
 
 
-def test_ctrl_c_stops_everything_and_says_so(up_factory):
+def test_ctrl_c_stops_everything_and_says_so(up_factory, tmp_path):
+    from services.base_bridge import checkpoint
+
+    # the run directory of an earlier run, its robot left at the goal: a new simulated world
+    # starts the robot at the scenario's start, so that pose must not be taken up
+    checkpoint.save(tmp_path / "run" / "odom.json", {"x": 9.8, "y": 0.03, "theta": -0.14,
+                                                     "left_mm": 10350, "right_mm": 10200})
     up = up_factory().watch()
     assert up.wait_for(lambda: up.moving(0.3), 60), up.output()[-3000:]
+    bridge_log = (up.dir / "logs" / "base_bridge.log").read_text()
+    assert "no recent odometry checkpoint" in bridge_log and "x 9.80" not in bridge_log, bridge_log
     pids = up.state()["pids"]
     up.proc.send_signal(signal.SIGINT)
     rc = up.proc.wait(30)
