@@ -14,6 +14,7 @@ import time
 from typing import Callable
 
 import can
+import serial
 
 from dompi.devices import check_can_interface, check_serial_url
 from dompi.logs import DeviceWait, Throttle
@@ -81,6 +82,14 @@ class BusLink:
             return True
         except can.CanError as exc:
             self.tx_errors += 1
+            if isinstance(exc.__cause__, serial.SerialTimeoutException):
+                # a write that outran its 10 ms (pyserial also says so when the bytes went out
+                # but the thread was descheduled past the deadline): this frame is lost, the link
+                # is not, and the next command follows within a period; a reopen would stop the
+                # wheels for the firmware's command timeout
+                self._throttle.warning("tx-timeout", f"CAN send timed out on {self.describe}: "
+                                                     f"frame dropped ({self.tx_errors} send errors so far)")
+                return False
             self._throttle.warning("tx", f"CAN send failed on {self.describe}: {exc}")
             self._reopen.set()
             return False
