@@ -76,6 +76,9 @@ class Track(Record):
 
     ``covariance`` is the 4×4 covariance of the state [x, y, vx, vy]; ``radius_var`` that of the
     radius. ``age`` is seconds since first seen, ``hits`` the number of scans that matched it.
+    ``structure``: its detections stood where the scans never saw through (a wall piece, a box
+    corner, a pillar, or someone who has stood there since before they were seen): it is reported
+    standing, and a planner may treat it as the structure it most likely is.
     """
 
     id: int = i64(0, 0, 2**63 - 1)
@@ -89,6 +92,7 @@ class Track(Record):
     age: float = f64(0.0, 0.0, 1e9)
     hits: int = i64(0, 0, 2**32 - 1)
     confirmed: bool = boolean(False)
+    structure: bool = boolean(False)
 
 
 @message

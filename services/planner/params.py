@@ -95,6 +95,8 @@ class ReplanParams:
     stall_s: float = param(10.0, gt=0.0)              # no progress this long: "blocked"
     progress_m: float = param(0.3, gt=0.0)            # what counts as progress
     given_paths: bool = param(False)                  # also a path the caller gave (the bench's route)
+    memory_s: float = param(30.0, ge=0.0)             # structure out of sight is kept this long (0: off)
+    person_margin_m: float = param(0.3, ge=0.0)       # around a tracked person: not structure
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from dompi.planning import Status
 
 from .params import ReplanParams
 from .reference_path import resample
+from .structure_memory import StructureMemory
 
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1))
 
@@ -69,6 +70,8 @@ class Replanner:
         self.p = p
         self.clearance_m = clearance_m
         self.spacing_m = spacing_m
+        # structure seen a while ago, kept across goals: the world does not change with the goal
+        self.memory = StructureMemory(p.memory_s, p.person_margin_m)
         self.reset()
 
     def reset(self) -> None:
@@ -90,16 +93,22 @@ class Replanner:
     def check(self, t: float, path: np.ndarray, start_index: int, pose, costmap,
               tracks=()) -> np.ndarray | None:
         """A new reference path when the one given is blocked ahead by structure, else None.
-        People (the costmap's cells around any track) are the dynamic critic's and the lane's
-        business, not a reason for a new path: they are taken out first."""
+        People (the costmap's cells around a track) are the dynamic critic's and the lane's
+        business, not a reason for a new path: they are taken out first. A track the tracker
+        judged to be on structure (a box or a pillar it also follows) is not taken out: without
+        a map the tracker follows such things too, and taking them out would put the path back
+        through the box it went round."""
+        if costmap.origin is not None:
+            self.memory.add(t, costmap, tracks)     # every scan, whether or not it plans
         if costmap.origin is None or len(path) < 2 or t - self._last_try < self.p.min_interval_s:
             return None
         ahead = path[start_index:start_index + max(2, int(self.p.lookahead_m / self.spacing_m))]
-        # the costmap's own field has every lethal cell the structure has, and more: clear there,
-        # clear of structure too, and the structure's field (a distance transform) is not needed
+        remembered = self._near(self.memory.points(), ahead)
+        # the costmap's own field has every lethal cell the structure has now, and more: clear
+        # there and of what is remembered, clear of structure too, and its field is not needed
         hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
-        if len(hit):
-            costmap = _Structure(costmap, tracks)
+        if len(hit) or len(remembered):
+            costmap = _Structure(costmap, tracks, self.memory.points(), self.p.person_margin_m)
             hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
         if not len(hit):
             if self.blocked and self.blocked.startswith(Status.BLOCKED.says("the path")):
@@ -152,21 +161,41 @@ class Replanner:
     def _distance(cls, costmap, x, y) -> np.ndarray:
         return cls._lookup(costmap, x, y)[0]
 
+    def _near(self, points: np.ndarray, ahead: np.ndarray) -> np.ndarray:
+        """The remembered points within the clearance of the path ahead."""
+        if not len(points) or not len(ahead):
+            return points[:0]
+        lo, hi = ahead[:, :2].min(axis=0) - self.clearance_m, ahead[:, :2].max(axis=0) + self.clearance_m
+        box = points[((points >= lo) & (points <= hi)).all(axis=1)]
+        if not len(box):
+            return box
+        d = np.hypot(box[:, None, 0] - ahead[None, :, 0], box[:, None, 1] - ahead[None, :, 1])
+        return box[d.min(axis=1) < self.clearance_m]
+
 
 class _Structure:
-    """The costmap's lethal cells less those around tracked people, as a distance field."""
+    """The costmap's lethal cells and the remembered ones (odom points) inside its window, less
+    those around tracked people, as a distance field."""
 
-    def __init__(self, costmap, tracks):
+    def __init__(self, costmap, tracks, remembered: np.ndarray | None = None,
+                 person_margin_m: float = 0.3):
         from scipy.ndimage import distance_transform_edt
 
         self.origin, self.res = costmap.origin, costmap.res
         lethal = costmap.marks.astype(bool)
+        if remembered is not None and len(remembered):
+            c = np.floor((remembered[:, 0] - self.origin[0]) / self.res).astype(np.int64)
+            r = np.floor((remembered[:, 1] - self.origin[1]) / self.res).astype(np.int64)
+            n = lethal.shape[0]
+            inside = (r >= 0) & (c >= 0) & (r < n) & (c < n)
+            lethal[r[inside], c[inside]] = True
+        tracks = [t for t in tracks if not t.structure]
         if len(tracks) and lethal.any():
             n = lethal.shape[0]
             xs = self.origin[0] + (np.arange(n) + 0.5) * self.res
             ys = self.origin[1] + (np.arange(n) + 0.5) * self.res
             for tr in tracks:
-                r = tr.radius + 0.3
+                r = tr.radius + person_margin_m
                 cs = slice(max(0, int((tr.x - r - self.origin[0]) / self.res)),
                            max(0, int((tr.x + r - self.origin[0]) / self.res) + 1))
                 rs = slice(max(0, int((tr.y - r - self.origin[1]) / self.res)),

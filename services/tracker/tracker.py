@@ -244,12 +244,13 @@ class Tracker:
 
     def _message(self, t: _Track, stamp: float) -> Track:
         x, vx, y, vy = t.kf.x
+        structure = self._on_structure(t)
         if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
-                or self._on_structure(t) or not self._shows_motion(t, vx, vy, stamp)):
+                or structure or not self._shows_motion(t, vx, vy, stamp)):
             vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
         P = t.kf.P
         order = [0, 2, 1, 3]  # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),
                      radius=float(t.radius), radius_var=float(t.radius_var),
                      covariance=P[np.ix_(order, order)].copy(), age=float(stamp - t.born),
-                     hits=t.hits, confirmed=t.confirmed)
+                     hits=t.hits, confirmed=t.confirmed, structure=structure)

@@ -68,6 +68,42 @@ def test_a_person_in_the_costmap_is_no_reason_to_replan():
     assert rp.blocked is None
 
 
+def test_a_box_the_tracker_follows_as_structure_is_still_gone_round():
+    """Without a map the tracker follows a box's corner too; it says the track stands on
+    structure, and the box stays in the way (taken out, the path went back through it)."""
+    cm = costmap_with(box=(1.5, -0.5, 2.5, 0.5))
+    corner = Track(id=1, x=2.0, y=0.0, radius=0.45, covariance=np.eye(4) * 0.01, confirmed=True,
+                   structure=True)
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    new = rp.check(0.0, line, 0, (0.0, 0.0, 0.0), cm, [corner])
+    assert new is not None and rp.blocked is None
+    assert clearance_along(cm, new).min() >= CLEARANCE - cm.res
+    person = dataclasses.replace(corner, structure=False)       # a person there: no new path
+    assert Replanner(P.replan, CLEARANCE, 0.05).check(0.0, line, 0, (0.0, 0.0, 0.0), cm, [person]) is None
+
+
+def test_a_box_face_the_costmap_cleared_is_remembered_and_gone_round():
+    """Beams grazing a face the robot drives along clear it from the costmap; the replanner
+    remembers it for memory_s, so its detour does not cut through the box."""
+    box = (1.5, -0.5, 2.5, 0.5)
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    far = straight_line((0.0, -3.0), (10.0, -3.0), 0.05)           # a path that needs nothing
+    assert rp.check(0.0, far, 0, (0.0, -3.0, 0.0), costmap_with(box=box)) is None
+    assert len(rp.memory) > 100
+    lost = costmap_with()                                             # the box is gone from it
+    new = rp.check(5.0, line, 0, (0.0, 0.0, 0.0), lost)
+    assert new is not None and rp.blocked is None
+    assert clearance_along(costmap_with(box=box), new).min() >= CLEARANCE - lost.res
+    later = Replanner(P.replan, CLEARANCE, 0.05)
+    later.check(0.0, far, 0, (0.0, -3.0, 0.0), costmap_with(box=box))
+    assert later.check(P.replan.memory_s + 1.0, line, 0, (0.0, 0.0, 0.0), lost) is None   # forgotten
+    off = Replanner(dataclasses.replace(P.replan, memory_s=0.0), CLEARANCE, 0.05)
+    off.check(0.0, far, 0, (0.0, -3.0, 0.0), costmap_with(box=box))
+    assert off.check(5.0, line, 0, (0.0, 0.0, 0.0), lost) is None and len(off.memory) == 0
+
+
 def test_a_wall_across_the_window_is_blocked_and_says_where():
     cm = costmap_with(wall_x=2.0)
     line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)

@@ -43,8 +43,9 @@ def slalom(duration_s: float, dt: float = 0.001) -> tuple[np.ndarray, np.ndarray
     return t, np.column_stack([x, y, th])
 
 
-def moving_confirmed(use_deskew: bool, duration_s: float = 12.0) -> tuple[int, int]:
-    """(confirmed tracks faster than 0.2 m/s ever reported, scans) over the slalom."""
+def moving_confirmed(use_deskew: bool, duration_s: float = 12.0) -> tuple[int, int, int]:
+    """(confirmed tracks faster than 0.2 m/s ever reported, scans, confirmed reports past the
+    first 2 s not said to be structure) over the slalom."""
     world = slalom_world()
     t, poses = slalom(duration_s)
 
@@ -55,7 +56,7 @@ def moving_confirmed(use_deskew: bool, duration_s: float = 12.0) -> tuple[int, i
     history = PoseHistory()
     tracker = Tracker()
     moving: set[int] = set()
-    scans = 0
+    scans = not_structure = 0
     for stamp in np.arange(0.1, duration_s, 0.1):
         for s in np.arange(max(stamp - 0.3, 0.0), stamp + 1e-9, 0.02):   # odometry at 50 Hz
             history.add(round(float(s), 6), tuple(pose_at(s)))
@@ -68,7 +69,8 @@ def moving_confirmed(use_deskew: bool, duration_s: float = 12.0) -> tuple[int, i
         for tr in tracker.update(scan, pose, scan.stamp):
             if tr.confirmed and math.hypot(tr.vx, tr.vy) > 0.2:
                 moving.add(tr.id)
-    return len(moving), scans
+            not_structure += tr.confirmed and stamp > 2.0 and not tr.structure
+    return len(moving), scans, not_structure
 
 
 def test_the_slalom_passes_static_structure_at_full_speed_and_turn_rate():
@@ -81,12 +83,13 @@ def test_the_slalom_passes_static_structure_at_full_speed_and_turn_rate():
 
 
 def test_no_confirmed_moving_track_on_static_structure_with_de_skew():
-    moving, scans = moving_confirmed(use_deskew=True)
+    moving, scans, not_structure = moving_confirmed(use_deskew=True)
     assert scans >= 110
     assert moving == 0
+    assert not_structure == 0     # the pillars and boxes it follows are said to be structure
 
 
 def test_without_de_skew_the_same_drive_makes_phantom_movers():
     """The failure the de-skew removes (so the test above can fail)."""
-    moving, _ = moving_confirmed(use_deskew=False)
+    moving, _, _ = moving_confirmed(use_deskew=False)
     assert moving >= 1

@@ -175,3 +175,6 @@ def test_a_person_walking_through_where_the_scans_saw_free_space_is_tracked_movi
     assert len(movers) == 1 and abs(movers[0].x - 3.0) < 0.2
     pillar = [t for t in history[-1] if math.hypot(t.x - 4.0, t.y - 2.0) < 0.5]
     assert all(t.vx == 0.0 and t.vy == 0.0 for t in pillar), "the pillar stands"
+    # and it is said to be structure (a planner may go round it), the walker is not
+    assert len(pillar) == 1 and pillar[0].structure
+    assert not any(t.structure for frame in history[20:] for t in frame if t.vy > 0.7)
