@@ -80,7 +80,10 @@ class Child:
         with open(self.log_dir / f"{self.name}.log", "a", encoding="utf-8", errors="replace") as log:
             for raw in proc.stdout:
                 line = raw.decode("utf-8", "replace").rstrip("\n")
-                log.write(line + "\n")
+                # the file keeps when each line came (local wall time, ms), as journald would:
+                # what happened in which order across services is read from the logs
+                now = time.time()
+                log.write(f"{time.strftime('%H:%M:%S', time.localtime(now))}.{int(now % 1 * 1000):03d} {line}\n")
                 log.flush()
                 m = own.match(line)
                 if m:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -136,6 +137,8 @@ def test_crossing_walk_end_to_end_with_its_recording(up_factory, tmp_path):
             for name in ("router", "sim", "lidar", "tracker", "planner", "base_bridge", "viz")}
     assert all(text.strip() for name, text in logs.items() if name != "router"), \
         [n for n, t in logs.items() if not t.strip()]           # each service ran and spoke
+    stamped = re.compile(r"^\d\d:\d\d:\d\d\.\d{3} ")               # "12:00:01.234 [planner] INFO ..."
+    assert all(stamped.match(ln) for text in logs.values() for ln in text.splitlines()), logs["planner"][:500]
     assert "Traceback" not in out
     # a healthy start is quiet: devices that come up after their service are waited for at info
     # level, no fault is a fault before the first command; what remains is the planner's slow
