@@ -123,7 +123,8 @@ planner:
     stall_s: 10.0                 # not this much closer to the goal for this long: status "blocked:"
     progress_m: 0.3
     given_paths: false            # also replan a path the caller gave (the lockstep bench's route)
-    memory_s: 30.0                # structure out of sight (a box's far face) kept this long for it
+    memory_s: 15.0                # structure out of sight (a box's far face) kept this long for it,
+    memory_min_marked_s: 1.0      # once the costmap had it marked this long on end (people pass)
     person_margin_m: 0.3          # cells this close to a tracked person's circle are not structure
   lane:                           # beyond the paper (lane.py): which side of people the path runs
     enabled: false

@@ -95,7 +95,8 @@ class ReplanParams:
     stall_s: float = param(10.0, gt=0.0)              # no progress this long: "blocked"
     progress_m: float = param(0.3, gt=0.0)            # what counts as progress
     given_paths: bool = param(False)                  # also a path the caller gave (the bench's route)
-    memory_s: float = param(30.0, ge=0.0)             # structure out of sight is kept this long (0: off)
+    memory_s: float = param(15.0, ge=0.0)             # structure out of sight is kept this long (0: off)
+    memory_min_marked_s: float = param(1.0, ge=0.0)   # once marked this long on end (people pass)
     person_margin_m: float = param(0.3, ge=0.0)       # around a tracked person: not structure
 
 

@@ -71,7 +71,7 @@ class Replanner:
         self.clearance_m = clearance_m
         self.spacing_m = spacing_m
         # structure seen a while ago, kept across goals: the world does not change with the goal
-        self.memory = StructureMemory(p.memory_s, p.person_margin_m)
+        self.memory = StructureMemory(p.memory_s, p.person_margin_m, p.memory_min_marked_s)
         self.reset()
 
     def reset(self) -> None:

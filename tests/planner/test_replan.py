@@ -85,22 +85,31 @@ def test_a_box_the_tracker_follows_as_structure_is_still_gone_round():
 
 def test_a_box_face_the_costmap_cleared_is_remembered_and_gone_round():
     """Beams grazing a face the robot drives along clear it from the costmap; the replanner
-    remembers it for memory_s, so its detour does not cut through the box."""
+    remembers it (marked for memory_min_marked_s on end) for memory_s, so its detour does not
+    cut through the box."""
     box = (1.5, -0.5, 2.5, 0.5)
     line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
-    rp = Replanner(P.replan, CLEARANCE, 0.05)
     far = straight_line((0.0, -3.0), (10.0, -3.0), 0.05)           # a path that needs nothing
-    assert rp.check(0.0, far, 0, (0.0, -3.0, 0.0), costmap_with(box=box)) is None
-    assert len(rp.memory) > 100
     lost = costmap_with()                                             # the box is gone from it
+
+    def seen_for(rp, seconds, t0=0.0):
+        for t in np.arange(t0, t0 + seconds + 1e-9, 0.1):
+            assert rp.check(float(t), far, 0, (0.0, -3.0, 0.0), costmap_with(box=box)) is None
+
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    seen_for(rp, P.replan.memory_min_marked_s)
+    assert len(rp.memory) > 100
     new = rp.check(5.0, line, 0, (0.0, 0.0, 0.0), lost)
     assert new is not None and rp.blocked is None
     assert clearance_along(costmap_with(box=box), new).min() >= CLEARANCE - lost.res
     later = Replanner(P.replan, CLEARANCE, 0.05)
-    later.check(0.0, far, 0, (0.0, -3.0, 0.0), costmap_with(box=box))
-    assert later.check(P.replan.memory_s + 1.0, line, 0, (0.0, 0.0, 0.0), lost) is None   # forgotten
+    seen_for(later, P.replan.memory_min_marked_s)
+    assert later.check(P.replan.memory_s + 2.0, line, 0, (0.0, 0.0, 0.0), lost) is None   # forgotten
+    brief = Replanner(P.replan, CLEARANCE, 0.05)                      # marked for a moment: a walker
+    seen_for(brief, P.replan.memory_min_marked_s / 2)
+    assert len(brief.memory) == 0 and brief.check(5.0, line, 0, (0.0, 0.0, 0.0), lost) is None
     off = Replanner(dataclasses.replace(P.replan, memory_s=0.0), CLEARANCE, 0.05)
-    off.check(0.0, far, 0, (0.0, -3.0, 0.0), costmap_with(box=box))
+    seen_for(off, P.replan.memory_min_marked_s)
     assert off.check(5.0, line, 0, (0.0, 0.0, 0.0), lost) is None and len(off.memory) == 0
 
 
