@@ -70,11 +70,13 @@ class Replanner:
         self.p = p
         self.clearance_m = clearance_m
         self.spacing_m = spacing_m
-        # structure seen a while ago, kept across goals: the world does not change with the goal
         self.memory = StructureMemory(p.memory_s, p.person_margin_m, p.memory_min_marked_s)
         self.reset()
 
     def reset(self) -> None:
+        # with the costmap (the planner's reset makes a new one): what the warm-up's made-up
+        # scenes or a last episode marked must not stand in this one's way
+        self.memory.reset()
         self._last_try = -math.inf
         self._best_distance = math.inf
         self._best_at = None

@@ -108,6 +108,10 @@ def test_a_box_face_the_costmap_cleared_is_remembered_and_gone_round():
     brief = Replanner(P.replan, CLEARANCE, 0.05)                      # marked for a moment: a walker
     seen_for(brief, P.replan.memory_min_marked_s / 2)
     assert len(brief.memory) == 0 and brief.check(5.0, line, 0, (0.0, 0.0, 0.0), lost) is None
+    reset = Replanner(P.replan, CLEARANCE, 0.05)                      # a new goal, or an episode
+    seen_for(reset, P.replan.memory_min_marked_s)
+    reset.reset()
+    assert len(reset.memory) == 0 and reset.check(5.0, line, 0, (0.0, 0.0, 0.0), lost) is None
     off = Replanner(dataclasses.replace(P.replan, memory_s=0.0), CLEARANCE, 0.05)
     seen_for(off, P.replan.memory_min_marked_s)
     assert off.check(5.0, line, 0, (0.0, 0.0, 0.0), lost) is None and len(off.memory) == 0
@@ -163,3 +167,15 @@ def test_standard_mppi_without_path_or_map_drives_round_the_box_of_static():
     result = run_episode(episode, Mapless(make_planner("mppi")), make_tracks("none"), 0, 0,
                          load_config(), record=False)
     assert result["outcome"] == "success", (result["outcome"], result["collided_with"])
+
+
+def test_the_warm_up_leaves_nothing_in_the_memory():
+    """The warm-up plans made-up scenes (a wall 2 m ahead, a ring of obstacles) at the wall
+    clock's time; remembered, they stood in the first goal's way for memory_s (the planner
+    service drove its first goal saying 'blocked: the path is shut at (1.6, 0.0)')."""
+    from dompi.planning import Footprint
+    from services.planner.do_mppi import MPPIPlanner
+
+    planner = MPPIPlanner(P)
+    planner.warm_up(Footprint())
+    assert planner.replanner is not None and len(planner.replanner.memory) == 0
