@@ -77,6 +77,7 @@ class PlannerService:
         self.reached_logged = False
         self.refused: str | None = None
         self.goal_stamp = 0.0     # the last goal received, taken or refused: echoed in local_plan
+        self._said: Status | None = None   # the status kind last logged
         if self.p.numba_threads:
             import numba
             numba.set_num_threads(min(self.p.numba_threads, numba.config.NUMBA_NUM_THREADS))
@@ -184,6 +185,11 @@ class PlannerService:
             self.node.publish("plan", Path(poses=path.astype(np.float64)))
 
     def publish(self, v: float, w: float, status: str, t0: float) -> None:
+        kind = Status.of(status)
+        if kind is not self._said:
+            # each change of kind once, so the log says when and why the robot stopped or turned
+            self.node.log.info("status: %s", status)
+            self._said = kind
         source = self.tracks if self.planner.dynamic else self.scan
         self.node.publish("cmd_vel", CmdVel(v=v, w=w, source_stamp=source.stamp if source else 0.0))
         # the optimizer's result belongs in local_plan only when this cycle ran the optimizer

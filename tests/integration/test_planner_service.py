@@ -52,6 +52,10 @@ def test_planner_drives_to_a_goal_and_reports_it(spawn):
         time.sleep(0.3)
         assert abs(poses(base)[-1]["v"]) < 1e-6, "after the goal the command is zero"
         assert "goal reached at" in plan.stderr()
+        # each change of status is logged once, in the order it happened
+        said = [ln.split("INFO status: ", 1)[1] for ln in plan.stderr().splitlines() if "INFO status: " in ln]
+        assert said[0] == "idle: no goal" and said[-1] == "goal reached", said
+        assert "ok" in said and said.index("ok") < len(said) - 1 and said.count("goal reached") == 1, said
         assert plan.terminate_timed() < 2.0
         assert "Traceback" not in plan.stderr()
     finally:
