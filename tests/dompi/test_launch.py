@@ -84,7 +84,9 @@ def test_the_status_line_shows_the_safety_layer_and_counts_its_interventions():
 
 def test_every_child_line_has_one_prefix_format(tmp_path, capsys):
     """`[sim] INFO x` shows as `sim        | INFO x`, a sub-logger's `[sim.devices] INFO y` as
-    `sim        | INFO devices: y`; other lines as they are; the log file keeps them raw."""
+    `sim        | INFO devices: y`; other lines as they are; the log file keeps them raw, each
+    after the wall time it came (HH:MM:SS.mmm)."""
+    import re
     import sys
 
     from dompi.launch.children import Child
@@ -97,7 +99,10 @@ def test_every_child_line_has_one_prefix_format(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     assert out == ["sim        | INFO x", "sim        | INFO devices: y", "sim        | [simx] INFO z",
                    "sim        | plain"]
-    assert (tmp_path / "sim.log").read_text().splitlines() == lines
+    logged = (tmp_path / "sim.log").read_text().splitlines()
+    stamp = re.compile(r"^\d\d:\d\d:\d\d\.\d{3} ")
+    assert all(stamp.match(ln) for ln in logged), logged
+    assert [ln[13:] for ln in logged] == lines
     assert c.last_line == "plain"
 
 
