@@ -105,12 +105,13 @@ class Replanner:
         if costmap.origin is None or len(path) < 2 or t - self._last_try < self.p.min_interval_s:
             return None
         ahead = path[start_index:start_index + max(2, int(self.p.lookahead_m / self.spacing_m))]
-        remembered = self._near(self.memory.points(), ahead)
+        memory = self.memory.points()
+        remembered = self._near(memory, ahead)
         # the costmap's own field has every lethal cell the structure has now, and more: clear
         # there and of what is remembered, clear of structure too, and its field is not needed
         hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
         if len(hit) or len(remembered):
-            costmap = _Structure(costmap, tracks, self.memory.points(), self.p.person_margin_m)
+            costmap = _Structure(costmap, tracks, memory, self.p.person_margin_m)
             hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
         if not len(hit):
             if self.blocked and self.blocked.startswith(Status.BLOCKED.says("the path")):

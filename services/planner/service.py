@@ -193,7 +193,7 @@ class PlannerService:
         source = self.tracks if self.planner.dynamic else self.scan
         self.node.publish("cmd_vel", CmdVel(v=v, w=w, source_stamp=source.stamp if source else 0.0))
         # the optimizer's result belongs in local_plan only when this cycle ran the optimizer
-        last = self.planner.last if Status.of(status) in OPTIMIZER_RAN else None
+        last = self.planner.last if kind in OPTIMIZER_RAN else None
         n = self.p.published_samples
         steps = self.planner.params.optimizer.steps
         self.node.publish("local_plan", LocalPlan(

@@ -38,17 +38,27 @@ def test_tracker_service_tracks_a_walking_person(spawn):
         node.close()
 
 
-def test_out_of_order_and_repeated_scans_are_dropped_counted_and_tracking_goes_on(spawn):
-    from dompi.tools.stats import query_stats
-
+def warmed_up_tracker(spawn):
+    """A watcher keeping every Tracks message, and the tracker service once it has warmed up."""
     got = []
     node = Node("watch", load(), robot=spawn.robot, router=spawn.endpoint)
     node.subscribe("tracks", Tracks, got.append, depth=64)
     node.start()
     tracker = Proc([sys.executable, "-m", "services.tracker"],
                    bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "tracker")
+    if not tracker.wait_for("warmed up", 60, stream="stderr"):
+        err = tracker.stderr()
+        tracker.close()
+        node.close()
+        raise AssertionError(f"the tracker did not warm up: {err}")
+    return node, got, tracker
+
+
+def test_out_of_order_and_repeated_scans_are_dropped_counted_and_tracking_goes_on(spawn):
+    from dompi.tools.stats import query_stats
+
+    node, got, tracker = warmed_up_tracker(spawn)
     try:
-        assert tracker.wait_for("warmed up", 60, stream="stderr"), tracker.stderr()
         time.sleep(0.3)                                 # it subscribes right after
         scans = spawn("walker_scans", "4")
         deadline = time.monotonic() + 40
@@ -71,14 +81,8 @@ def test_out_of_order_and_repeated_scans_are_dropped_counted_and_tracking_goes_o
 def test_scans_before_the_first_odometry_are_waited_for_quietly_then_tracked(spawn):
     from dompi.tools.stats import query_stats
 
-    got = []
-    node = Node("watch", load(), robot=spawn.robot, router=spawn.endpoint)
-    node.subscribe("tracks", Tracks, got.append, depth=64)
-    node.start()
-    tracker = Proc([sys.executable, "-m", "services.tracker"],
-                   bus_env(spawn.endpoint, spawn.robot), spawn.workdir, "tracker")
+    node, got, tracker = warmed_up_tracker(spawn)
     try:
-        assert tracker.wait_for("warmed up", 60, stream="stderr"), tracker.stderr()
         spawn("walker_scans", "0", "2.0")              # the lidar is up 2 s before the base
         deadline = time.monotonic() + 40
         while time.monotonic() < deadline and not any(t.confirmed for m in got[-3:] for t in m.tracks):
