@@ -13,6 +13,8 @@ zenoh:
   connect_retry_s: 1.0         # wait between attempts while the router is unreachable
   connect_timeout_s: 1.0       # give up one attempt after this long
   router_config: config/zenoh-router.json5
+  certs: ""                    # a `dompi certs` directory: mutual TLS to a tls/ router (DOMPI_CERTS)
+  identity: ""                 # the certificate to show; "" = <service>.<robot>, viz, or operator
 
 node:
   queue_depth: 16              # per-subscription samples kept; the oldest is dropped beyond

@@ -3,7 +3,7 @@
 Each service declares its section as a frozen dataclass whose fields use :func:`param` (default in
 physical units, plus bounds or choices), and reads it with ``load().section("planner", Params)``.
 Overrides come from the environment as ``DOMPI__<SECTION>__<KEY>=value`` (parsed as YAML, so
-``0.2``, ``true`` and ``[a, b]`` work); ``DOMPI_ROBOT`` and ``DOMPI_ROUTER`` are the two short
+``0.2``, ``true`` and ``[a, b]`` work); ``DOMPI_ROBOT``, ``DOMPI_ROUTER`` and ``DOMPI_CERTS`` are the short
 names everybody needs. An error reads like ``params.yaml: zenoh.connect_retry_s must be > 0
 (got -1)``.
 """
@@ -142,6 +142,8 @@ class ZenohParams:
     connect_retry_s: float = param(1.0, gt=0.0)
     connect_timeout_s: float = param(1.0, gt=0.0)
     router_config: str = param("config/zenoh-router.json5")
+    certs: str = param("")        # a `dompi certs` directory: mutual TLS (the secure profile)
+    identity: str = param("")     # the certificate to present ("" = the node's own)
 
 
 @dataclass(frozen=True)
@@ -268,6 +270,9 @@ def load(path: str | Path | None = None, env: Mapping[str, str] | None = None) -
     if env.get("DOMPI_ROUTER"):
         raw.setdefault("zenoh", {})["router"] = env["DOMPI_ROUTER"]
         sources["zenoh"] = f"DOMPI_ROUTER / {chosen.name}"
+    if env.get("DOMPI_CERTS"):
+        raw.setdefault("zenoh", {})["certs"] = env["DOMPI_CERTS"]
+        sources["zenoh"] = f"DOMPI_CERTS / {sources.get('zenoh', chosen.name)}"
     robot_cfg = parse_section(RobotConfig, raw.get("robot"), "robot", sources.get("robot", chosen.name))
     robot = env.get("DOMPI_ROBOT") or robot_cfg.id
     try:

@@ -32,7 +32,7 @@ from typing import Callable
 
 import zenoh
 
-from . import keys, logs
+from . import keys, logs, secure
 from .config import Config, load
 from .errors import UserError
 from .msgs import DecodeError, Message
@@ -148,6 +148,13 @@ class Node:
         if self.mode == "peer":
             # A peer listens on every interface by default; keep it on loopback unless told.
             cfg.insert_json5("listen/endpoints", json.dumps(z.listen or ["tcp/127.0.0.1:0"]))
+        if z.certs:
+            secure.check_endpoint(self.router)
+        elif self.router.startswith("tls/"):
+            raise UserError(f"zenoh.router is {self.router}, a TLS endpoint: set zenoh.certs "
+                            "(DOMPI_CERTS) to a `dompi certs` directory")
+        if z.certs:
+            secure.client_tls(cfg, z.certs, secure.identity(self.name, self.robot, z.identity))
         return cfg
 
     @property

@@ -2,11 +2,17 @@
 
 It reads ``config/zenoh-router.json5`` (the file the eclipse/zenoh container uses too), so a
 laptop, CI and the robot run one router configuration; ``--listen`` replaces its endpoints.
+``--certs DIR`` is the secure profile: TLS with mutual authentication against the site CA on
+every link, and the access control of :mod:`dompi.access` (deny by default). The TLS layer's
+refusals (no certificate, another CA, expired, not TLS at all) are counted and said in one line
+each; ``--print-config`` shows the configuration the router would run with.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import re
 import signal
 import socket
 import subprocess
@@ -17,9 +23,41 @@ from pathlib import Path
 
 import zenoh
 
-from . import logs
+from . import logs, secure
 from .config import ConfigError, load
 from .node import _short
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+_TLS_REFUSAL = re.compile(r"WARN .*zenoh_link_tls\S*: (.*?)(?:\. Hint:.*)?$")
+
+
+class TlsRefusals:
+    """Zenoh says a refused TLS handshake as a warning on stdout (its tracing output); this
+    takes the process's stdout over, counts those lines and says each in our own words, and
+    passes the rest on."""
+
+    def __init__(self, log):
+        self.log = log
+        self.count = 0
+        sys.stdout.flush()
+        read_fd, write_fd = os.pipe()
+        out_fd = os.dup(1)
+        os.dup2(write_fd, 1)
+        os.close(write_fd)
+        self._out = os.fdopen(out_fd, "w", buffering=1)
+        self._reader = threading.Thread(target=self._read, args=(read_fd,), daemon=True,
+                                        name="tls-refusals")
+        self._reader.start()
+
+    def _read(self, fd: int) -> None:
+        with os.fdopen(fd, "r", errors="replace") as lines:
+            for line in lines:
+                m = _TLS_REFUSAL.search(_ANSI.sub("", line.rstrip()))
+                if m:
+                    self.count += 1
+                    self.log.warning("refused a TLS connection (%d so far): %s", self.count, m.group(1))
+                else:
+                    self._out.write(line)
 
 
 def router_config(path: Path, listen: list[str] | None = None) -> zenoh.Config:
@@ -34,13 +72,42 @@ def router_config(path: Path, listen: list[str] | None = None) -> zenoh.Config:
     return cfg
 
 
+def secure_config(cfg: zenoh.Config, certs: str, robots: list[str], identity: str | None = None,
+                  peers: list[str] = (), connect: list[str] = ()) -> None:
+    """The secure profile on top of a router config: its endpoints must be ``tls/``."""
+    for ep in json.loads(cfg.get_json("listen/endpoints")) + list(connect):
+        secure.check_endpoint(ep, "--listen/--connect")
+    name = identity or f"router.{robots[0]}"
+    secure.router_tls(cfg, certs, name, robots, list(peers))
+    if connect:
+        cfg.insert_json5("connect/endpoints", json.dumps(list(connect)))
+        # a lost peer router is dialled again soon and often, as the nodes do
+        cfg.insert_json5("connect/retry", json.dumps({"period_init_ms": 200, "period_max_ms": 1000,
+                                                      "period_increase_factor": 1.5}))
+        cfg.insert_json5("connect/timeout_ms", json.dumps({"router": -1, "peer": -1, "client": 0}))
+
+
 def run(config_path: str | None = None, listen: list[str] | None = None,
-        stop: threading.Event | None = None) -> int:
+        stop: threading.Event | None = None, certs: str | None = None,
+        robots: list[str] | None = None, identity: str | None = None,
+        peers: list[str] = (), connect: list[str] = (), print_config: bool = False) -> int:
     """Serve until SIGINT/SIGTERM (or ``stop`` is set); returns a process exit code."""
     log = logs.setup("router")
     params = load()
     path = Path(config_path) if config_path else params.resolve(params.zenoh.router_config)
     cfg = router_config(path, listen)
+    robots = robots or [params.robot]
+    if certs:
+        secure_config(cfg, certs, robots, identity, peers, connect)
+    if print_config:
+        print(json.dumps({k: json.loads(cfg.get_json(k)) for k in
+                          ("mode", "listen", "connect", "scouting", "transport/link/tls",
+                           "access_control")}, indent=2))
+        return 0
+    refusals = None
+    if certs:
+        refusals = TlsRefusals(log)
+        zenoh.init_log_from_env_or("warn")
     endpoints = json.loads(cfg.get_json("listen/endpoints"))
     stopping = stop or threading.Event()
     flag = {"stop": False}
@@ -58,17 +125,28 @@ def run(config_path: str | None = None, listen: list[str] | None = None,
         return 1
     # Tests and `dompi up` wait for this exact line before starting services.
     log.info("listening on %s (config %s)", ", ".join(endpoints), path)
+    if certs:
+        acl = json.loads(cfg.get_json("access_control"))
+        log.info("secure: mutual TLS against %s as %s; access control deny by default, %d "
+                 "subjects (%s)", Path(certs) / "ca.crt", identity or f"router.{robots[0]}",
+                 len(acl["subjects"]), ", ".join(c for s in acl["subjects"] for c in s["cert_common_names"]))
     try:
         while not (flag["stop"] or stopping.is_set()):
             time.sleep(0.05)
     finally:
         session.close()
-        log.info("stopped")
+        log.info("stopped%s", f" ({refusals.count} TLS connection(s) refused)" if refusals else "")
     return 0
 
 
 def cli(args) -> int:
-    return run(args.config, args.listen)
+    secure_only = [o for o, v in (("--robot", args.robot), ("--identity", args.identity),
+                                  ("--peer", args.peer), ("--connect", args.connect)) if v]
+    if secure_only and not args.certs:
+        raise ConfigError(f"{secure_only[0]} needs --certs (it is part of the secure profile)")
+    return run(args.config, args.listen, certs=args.certs, robots=args.robot,
+               identity=args.identity, peers=args.peer or [], connect=args.connect or [],
+               print_config=args.print_config)
 
 
 def free_port() -> int:
@@ -79,21 +157,34 @@ def free_port() -> int:
 
 
 class RouterProcess:
-    """``dompi router`` as a child process on a loopback port, ready when :meth:`start` returns."""
+    """``dompi router`` as a child process on a loopback port, ready when :meth:`start` returns.
+    With ``certs`` it is the secure profile's router (``tls/localhost:PORT``), ready once it
+    logs that it listens (a bare TCP probe would be a refused TLS client)."""
 
-    def __init__(self, port: int | None = None, log_path: Path | None = None):
+    def __init__(self, port: int | None = None, log_path: Path | None = None,
+                 certs: str | Path | None = None, robots: list[str] | None = None,
+                 extra: list[str] | None = None, env: dict | None = None):
         self.port = port or free_port()
-        self.endpoint = f"tcp/127.0.0.1:{self.port}"
+        self.certs = certs
+        self.endpoint = f"tls/localhost:{self.port}" if certs else f"tcp/127.0.0.1:{self.port}"
+        if certs and log_path is None:
+            raise ValueError("a secure RouterProcess needs a log_path (readiness is its log line)")
         self.log_path = log_path
+        self.argv = [sys.executable, "-m", "dompi", "router", "--listen", self.endpoint]
+        if certs:
+            self.argv += ["--certs", str(certs)] + [a for r in (robots or []) for a in ("--robot", r)]
+        self.argv += extra or []
+        self.env = env
         self.proc = None
+
+    def log(self) -> str:
+        return Path(self.log_path).read_text(errors="replace") if self.log_path else ""
 
     def start(self, timeout_s: float = 15.0) -> "RouterProcess":
         out = open(self.log_path, "ab") if self.log_path else subprocess.DEVNULL
         try:
-            self.proc = subprocess.Popen(
-                [sys.executable, "-m", "dompi", "router", "--listen", self.endpoint],
-                stdout=out, stderr=out, stdin=subprocess.DEVNULL,
-            )
+            self.proc = subprocess.Popen(self.argv, stdout=out, stderr=out,
+                                         stdin=subprocess.DEVNULL, env=self.env)
         finally:
             if out is not subprocess.DEVNULL:
                 out.close()  # the child holds its own descriptor
@@ -101,6 +192,11 @@ class RouterProcess:
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 raise RuntimeError(f"router on {self.endpoint} exited with {self.proc.returncode}")
+            if self.certs:
+                if "listening on" in self.log():
+                    return self
+                time.sleep(0.05)
+                continue
             try:
                 with socket.create_connection(("127.0.0.1", self.port), timeout=0.2):
                     return self

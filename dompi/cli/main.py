@@ -168,7 +168,31 @@ def _bus_tools(sub) -> None:
     p.add_argument("--listen", action="append", metavar="ENDPOINT",
                    help="endpoint to listen on instead of the file's, e.g. tcp/127.0.0.1:7448 "
                         "(repeatable)")
+    p.add_argument("--certs", metavar="DIR", help="the secure profile: mutual TLS with the "
+                   "certificates of `dompi certs` in DIR, and access control (deny by default)")
+    p.add_argument("--robot", action="append", metavar="ID",
+                   help="a robot this router serves (repeatable; default the configured robot)")
+    p.add_argument("--identity", metavar="NAME", help="the router's certificate (default router.<first robot>)")
+    p.add_argument("--peer", action="append", metavar="NAME",
+                   help="a router meshed with this one, by certificate name: router.operator or "
+                        "router.<robot> (repeatable)")
+    p.add_argument("--connect", action="append", metavar="ENDPOINT",
+                   help="another router to mesh with, e.g. tls/10.0.0.1:7447 (repeatable)")
+    p.add_argument("--print-config", action="store_true", help="print the configuration and exit")
     p.set_defaults(func=_call("..router", "cli"))
+
+    p = sub.add_parser("certs", help="make the site CA and a certificate per service and robot",
+                       description="Write a site CA (once) and one certificate per subject: "
+                                   "<service>.<robot> for every robot, and viz, operator, "
+                                   "router.operator. Existing certificates are kept unless --renew.")
+    p.add_argument("--dir", required=True, help="where the certificates go (never commit it)")
+    p.add_argument("--robot", action="append", required=True, metavar="ID", help="a robot (repeatable)")
+    p.add_argument("--host", action="append", default=[], metavar="NAME|IP",
+                   help="a name or address a router is dialled at, for its certificate "
+                        "(repeatable; localhost and 127.0.0.1 always)")
+    p.add_argument("--days", type=_within(1, 3650, "days"), default=365, help="validity (default 365)")
+    p.add_argument("--renew", action="store_true", help="issue every leaf certificate again")
+    p.set_defaults(func=_call("..certs", "cli"))
 
     p = sub.add_parser("echo", help="print the messages on a topic",
                        description="Decode and print each message on dompi/<robot>/TOPIC. Arrays "
@@ -281,6 +305,10 @@ def _up(sub) -> None:
     p.add_argument("--until-goal", action="store_true", help="stop when the goal is reached")
     p.add_argument("--timeout", type=float, metavar="SEC", help="give up after this long")
     p.add_argument("--port", type=_port, help="router port (0: any free one; default zenoh.router's)")
+    p.add_argument("--secure", action="store_true", help="the secure profile: every link mutual "
+                   "TLS, the router's access control on (certificates from --certs, else a "
+                   "fresh site CA in the run directory)")
+    p.add_argument("--certs", metavar="DIR", help="with --secure: a `dompi certs` directory")
     p.add_argument("--robot", help="robot id (default: config)")
     p.add_argument("--run-dir", help="where logs, up.json and outcome.json go (default: a new temp dir)")
     p.add_argument("--json", metavar="FILE", help="write the outcome here too")

@@ -37,7 +37,7 @@ def test_errors_name_the_offending_key(tmp_path):
     with pytest.raises(ConfigError, match=r"params.yaml: zenoh.connect_retry_s must be > 0.0 \(got -1.0\)"):
         config.load(p, env={})
     p = write(tmp_path, "zenoh:\n  rooter: tcp/127.0.0.1:1\n")
-    with pytest.raises(ConfigError, match=r"zenoh.rooter is not a known key \(known: connect_retry_s"):
+    with pytest.raises(ConfigError, match=r"zenoh.rooter is not a known key \(known: certs, connect_retry_s"):
         config.load(p, env={})
     p = write(tmp_path, "zenoh:\n  mode: router\n")
     with pytest.raises(ConfigError, match=r"zenoh.mode must be one of \['client', 'peer'\]"):
