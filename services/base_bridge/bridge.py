@@ -37,6 +37,7 @@ class BridgeCounters:
     stale_commands: int = 0    # command periods sent as zero because cmd_vel was old
     mode_requests: int = 0
     source_losses: int = 0     # the cmd_vel publisher's liveliness token vanished
+    cmd_without_source: int = 0  # cmd_vel dropped: its configured source was not alive
     odom_resets: int = 0
     last_error: str = field(default="")
 
@@ -57,6 +58,8 @@ class BaseBridge:
         self.odometry = WheelOdometry(params.track_width_m, params.max_odom_step_m, params.imu_timeout_s)
         self._cmd = (0.0, 0.0)
         self._cmd_time = -math.inf
+        # None: any publisher's cmd_vel counts; else only while the source's token is alive
+        self.source_alive: bool | None = False if params.cmd_source else None
         self._counter = 0
         self._last_feedback = -math.inf
         self._last_mode_request = -math.inf
@@ -67,14 +70,26 @@ class BaseBridge:
 
     # ------------------------------------------------------------------ commands out
 
-    def on_cmd_vel(self, v: float, w: float, now: float) -> None:
+    def on_cmd_vel(self, v: float, w: float, now: float) -> bool:
+        """Take a command; False (dropped, counted) while the configured source is not alive:
+        a command from anyone but the planner is not one (with the secure profile's access
+        control, nobody else can put cmd_vel or declare the planner's token)."""
+        if self.source_alive is False:
+            self.counters.cmd_without_source += 1
+            return False
         self._cmd = (v, w)
         self._cmd_time = now
+        return True
+
+    def source_found(self) -> None:
+        self.source_alive = True if self.source_alive is not None else None
 
     def source_lost(self) -> None:
         """The cmd_vel publisher died: its last command is void now, not after the timeout."""
         self._cmd_time = -math.inf
         self.counters.source_losses += 1
+        if self.source_alive is not None:
+            self.source_alive = False
 
     def clamped(self, v: float, w: float) -> tuple[float, float]:
         lim = self.p.limits

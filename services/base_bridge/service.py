@@ -137,14 +137,19 @@ class BaseBridgeService:
             self.node.warn_throttled("checkpoint", f"cannot write the odometry checkpoint {self.p.state_file}: {exc}")
 
     def on_source(self, alive: bool) -> None:
-        if not alive:
+        if alive:
+            self.bridge.source_found()
+            self.node.log.info("%s is alive: taking its cmd_vel", self.p.cmd_source)
+        else:
             self.bridge.source_lost()
             self.node.log.warning("%s is gone: commanding zero now", self.p.cmd_source)
             if self.link.is_open:
                 self._send(self.bridge.command_frame(time.monotonic()))
 
     def on_cmd_vel(self, msg: CmdVel) -> None:
-        self.bridge.on_cmd_vel(msg.v, msg.w, time.monotonic())
+        if not self.bridge.on_cmd_vel(msg.v, msg.w, time.monotonic()):
+            self.node.warn_throttled("no source", f"cmd_vel dropped: {self.p.cmd_source} is not alive "
+                                     f"({self.bridge.counters.cmd_without_source} so far)")
 
     def _send(self, frame) -> None:
         if self.link.send(frame):

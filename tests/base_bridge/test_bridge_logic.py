@@ -28,6 +28,7 @@ def decoded_command(msg: can.Message) -> tuple[float, float, int]:
 def bridge() -> BaseBridge:
     b = BaseBridge(BaseBridgeParams(), PROTO)
     b.set_bus_open(True)
+    b.source_found()          # the planner's token is alive
     return b
 
 
@@ -113,3 +114,24 @@ def test_malformed_and_foreign_frames_are_counted_not_raised(bridge):
     assert bridge.counters.rx_malformed == 2 and bridge.counters.rx_foreign == 1
     assert "3 data bytes" not in bridge.counters.last_error  # names the real length
     assert bridge.base_state(1.0).rx_errors == 2
+
+
+def test_cmd_vel_counts_only_while_its_source_is_alive():
+    b = BaseBridge(BaseBridgeParams(), PROTO)        # cmd_source: planner
+    b.set_bus_open(True)
+    assert not b.on_cmd_vel(0.5, 0.0, now=10.0)      # no planner token seen yet: not a command
+    assert b.counters.cmd_without_source == 1
+    assert decoded_command(b.command_frame(10.01))[:2] == (0.0, 0.0)
+    b.source_found()
+    assert b.on_cmd_vel(0.5, 0.0, now=10.1)
+    assert decoded_command(b.command_frame(10.11))[:2] == pytest.approx((0.5, 0.0))
+    b.source_lost()                                  # the planner died: its commands stop counting
+    assert not b.on_cmd_vel(0.5, 0.0, now=10.2)
+    assert b.counters.cmd_without_source == 2 and b.counters.source_losses == 1
+
+
+def test_no_configured_source_takes_anyone_s_cmd_vel():
+    b = BaseBridge(BaseBridgeParams(cmd_source=""), PROTO)
+    assert b.on_cmd_vel(0.5, 0.0, now=10.0)
+    b.source_lost()
+    assert b.on_cmd_vel(0.5, 0.0, now=10.1) and b.counters.cmd_without_source == 0

@@ -27,6 +27,7 @@ def command(msg: can.Message) -> tuple[float, float, int]:
 def bridge() -> BaseBridge:
     b = BaseBridge(BaseBridgeParams(), PROTO, safety=SafetyLayer(SafetyParams()))
     b.set_bus_open(True)
+    b.source_found()          # the planner's token is alive
     return b
 
 

@@ -150,9 +150,10 @@ def walker_scans(stale_every: str = "0", odom_after_s: str = "0") -> None:
     node.spin()
 
 
-def cmd_pub(v: str, w: str, duration_s: str = "1e9", name: str = "cmd_pub") -> None:
+def cmd_pub(v: str, w: str, duration_s: str = "1e9", name: str = "planner") -> None:
     """cmd_vel at 20 Hz for ``duration_s``, then silence (the process stays, like a hung planner);
-    prints the wall time of the last publication."""
+    prints the wall time of the last publication. Named the planner by default: the bridge takes
+    cmd_vel only while its source's token is alive."""
     from dompi.msgs import CmdVel
 
     node = Node(name)
