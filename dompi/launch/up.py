@@ -51,7 +51,12 @@ class Stack:
         self.log_dir = self.run_dir / "logs"
         port = args.port if args.port is not None else int(self.cfg.zenoh.router.rsplit(":", 1)[1])
         self.router_port = port or free_port()
-        self.endpoint = f"tcp/127.0.0.1:{self.router_port}"
+        self.certs = None
+        if getattr(args, "secure", False):
+            self.certs = self._certs(args.certs)
+            self.endpoint = f"tls/localhost:{self.router_port}"
+        else:
+            self.endpoint = f"tcp/127.0.0.1:{self.router_port}"
         self.children: dict[str, Child] = {}
         self.goal = None                 # (x, y, theta, tolerance) in odom
         self.timeout_s = 0.0
@@ -60,15 +65,36 @@ class Stack:
 
     # ------------------------------------------------------------------ what runs
 
+    def _certs(self, given: str | None) -> Path:
+        """The secure profile's certificates: the given directory (it must hold this robot's),
+        else a fresh site made in the run directory (a CA that lives as long as the run)."""
+        from .. import certs
+        directory = Path(given) if given else self.run_dir / "certs"
+        if not given:
+            certs.site(directory, [self.robot])
+        missing = [n for n in ["ca", "operator", "viz",
+                               *(certs.subject_name(s, self.robot) for s in certs.ROBOT_SERVICES)]
+                   if not certs.pair(directory, n).cert.exists()]
+        if missing:
+            raise UserError(f"--certs {directory}: no certificate for {', '.join(missing)} "
+                            f"(make them with `dompi certs --dir {directory} --robot {self.robot}`)")
+        os.environ["DOMPI_CERTS"] = str(directory.resolve())   # for up's own node, as for children
+        self.cfg = load()
+        return directory.resolve()
+
     def _env(self, **extra) -> dict:
-        return child_env(None, DOMPI_ROUTER=self.endpoint, DOMPI_ROBOT=self.robot, **extra)
+        env = child_env(None, DOMPI_ROUTER=self.endpoint, DOMPI_ROBOT=self.robot, **extra)
+        if self.certs is None:
+            env.pop("DOMPI_CERTS", None)
+        return env
 
     def _add(self, name: str, argv: list[str], **env) -> None:
         self.children[name] = Child(name, argv, self._env(**env), self.log_dir, echo=not self.args.quiet)
 
     def _build(self) -> None:
         a = self.args
-        self._add("router", _py("-m", "dompi", "router", "--listen", self.endpoint))
+        secure = ["--certs", str(self.certs), "--robot", self.robot] if self.certs else []
+        self._add("router", _py("-m", "dompi", "router", "--listen", self.endpoint, *secure))
         if a.hardware:
             for name, module in (("lidar", "services.lidar"), ("tracker", "services.tracker"),
                                  ("planner", "services.planner"), ("base_bridge", "services.base_bridge")):
@@ -126,6 +152,11 @@ class Stack:
         deadline = time.monotonic() + 15.0
         while True:
             try:
+                if self.certs:      # a bare TCP probe would be a refused TLS client in its log
+                    log = (self.log_dir / "router.log").read_text(errors="replace")
+                    if "listening on" not in log:
+                        raise OSError("not yet")
+                    break
                 with socket.create_connection(("127.0.0.1", self.router_port), timeout=0.2):
                     break
             except OSError:
@@ -226,6 +257,8 @@ def run(args) -> int:
         raise UserError("choose --sim or --hardware, not both")
     if getattr(args, "goal", None) is not None and len(args.goal) not in (2, 3):
         raise UserError("--goal takes X Y or X Y THETA (metres, radians, in odom)")
+    if getattr(args, "certs", None) and not getattr(args, "secure", False):
+        raise UserError("--certs is for the secure profile: give --secure too")
     stack = Stack(args)
     say(f"{'up':<11}| run directory {stack.run_dir} (logs, up.json, outcome.json); router {stack.endpoint}")
     stop = {"flag": False}
