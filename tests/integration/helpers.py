@@ -241,8 +241,31 @@ def scan_pub(schedule: str) -> None:
     node.spin()
 
 
+def truth_watch() -> None:
+    """Prints the ground truth as it arrives, one JSON line per sample (``t`` the sim's wall
+    stamp, pose, velocity, collision), and each change of the planner's status (``status``)."""
+    from dompi.msgs import LocalPlan, SimTruth
+
+    node = Node("truth_watch")
+    last = {"status": None}
+
+    def on_truth(m: SimTruth) -> None:
+        print(json.dumps({"t": m.stamp, "x": round(m.x, 3), "y": round(m.y, 3), "v": round(m.v, 3),
+                          "w": round(m.w, 3), "c": bool(m.collision)}), flush=True)
+
+    def on_plan(m: LocalPlan) -> None:
+        if m.status != last["status"]:
+            last["status"] = m.status
+            print(json.dumps({"t": m.stamp, "status": m.status}), flush=True)
+
+    node.subscribe("sim/truth", SimTruth, on_truth, depth=64)
+    node.subscribe("local_plan", LocalPlan, on_plan, depth=8)
+    print("ready", flush=True)
+    node.spin()
+
+
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
     {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
      "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub,
-     "scan_pub": scan_pub, "slalom_driver": slalom_driver}[role](*args)
+     "scan_pub": scan_pub, "slalom_driver": slalom_driver, "truth_watch": truth_watch}[role](*args)
