@@ -264,8 +264,29 @@ def truth_watch() -> None:
     node.spin()
 
 
+def latency_watch() -> None:
+    """Where it runs (the robot's host, beside the bridge): for the first cmd_vel planned from
+    each scan (``source_stamp``, the scan's stamp; later cycles reuse it), one JSON line
+    ``{"t": arrival, "lat": seconds}``: what ``dompi bench pipeline`` calls scan -> cmd_vel."""
+    from dompi.msgs import CmdVel
+
+    node = Node("latency_watch")
+    last = {"stamp": 0.0}
+
+    def on_cmd(m: CmdVel) -> None:
+        if m.source_stamp > last["stamp"]:
+            last["stamp"] = m.source_stamp
+            t = node.arrival_time
+            print(json.dumps({"t": t, "lat": t - m.source_stamp}), flush=True)
+
+    node.subscribe("cmd_vel", CmdVel, on_cmd, depth=64)
+    print("ready", flush=True)
+    node.spin()
+
+
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
     {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
      "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub,
-     "scan_pub": scan_pub, "slalom_driver": slalom_driver, "truth_watch": truth_watch}[role](*args)
+     "scan_pub": scan_pub, "slalom_driver": slalom_driver, "truth_watch": truth_watch,
+     "latency_watch": latency_watch}[role](*args)

@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hosts import Hosts, root_reason
 
@@ -68,14 +69,24 @@ def hosts():
 
 
 @pytest.mark.timeout(400)
-def test_crossing_walk_across_three_hosts_with_link_faults(hosts, tmp_path):
+@pytest.mark.parametrize("split", [True, False], ids=["three-hosts", "one-host"])
+def test_crossing_walk_across_three_hosts_with_link_faults(hosts, tmp_path, split):
+    """``one-host``: the same processes, routers and certificates all on the robot's host, for
+    the latency beside (no link faults there: nothing to cut)."""
     site = tmp_path / "certs"
-    robot_ip, operator_ip = hosts.address("robot"), hosts.address("operator")
+    if not split:
+        hosts.names = ["robot"]
+        place = {"robot": "robot", "compute": "robot", "operator": "robot"}
+    else:
+        place = {h: h for h in ("robot", "compute", "operator")}
+    robot_ip = hosts.address("robot")
+    operator_ip = hosts.address("operator") if split else robot_ip
     certs.site(site, [ROBOT], hosts=("localhost", "127.0.0.1", robot_ip, operator_ip))
     shaped = {"operator": hosts.shape("operator", ["delay", "5ms", "2ms", "loss", "1%"]),
-              "compute": hosts.shape("compute", ["delay", "0.5ms"])}
+              "compute": hosts.shape("compute", ["delay", "0.5ms"])} if split else {}
     print("links:", hosts.shaping)
-    robot_router, operator_router = f"tls/{robot_ip}:7447", f"tls/{operator_ip}:7447"
+    robot_router = f"tls/{robot_ip}:7447"
+    operator_router = f"tls/{operator_ip}:{7447 if split else 7448}"
     base = dict(os.environ, PYTHONUNBUFFERED="1", DOMPI_CERTS=str(site), DOMPI_ROBOT=ROBOT,
                 DOMPI__NODE__LOG_THROTTLE_S="1.0")
     logs = tmp_path / "logs"
@@ -83,7 +94,7 @@ def test_crossing_walk_across_three_hosts_with_link_faults(hosts, tmp_path):
     py = sys.executable
 
     def start(host, name, argv, router, **env):
-        return hosts.popen(host, [py, *argv], dict(base, DOMPI_ROUTER=router, **env), logs / f"{name}.log")
+        return hosts.popen(place[host], [py, *argv], dict(base, DOMPI_ROUTER=router, **env), logs / f"{name}.log")
 
     def log(name):
         return (logs / f"{name}.log").read_text(errors="replace")
@@ -110,16 +121,31 @@ def test_crossing_walk_across_three_hosts_with_link_faults(hosts, tmp_path):
         recording = tmp_path / "operator.rrd"
         viz = start("operator", "viz", ["-m", "services.viz", "--save", str(recording)], operator_router)
         start("operator", "truth_watch", [str(HELPERS), "truth_watch"], operator_router)
-        for name in ("sim", "lidar", "base_bridge", "tracker", "planner", "viz", "truth_watch"):
+        start("robot", "latency_watch", [str(HELPERS), "latency_watch"], robot_router)
+        for name in ("sim", "lidar", "base_bridge", "tracker", "planner", "viz", "truth_watch",
+                     "latency_watch"):
             _wait(lambda n=name: "connected to tls/" in log(n), 60, f"{name} to connect over TLS")
         _wait(lambda: "planner is alive" in log("base_bridge"), 60, "the bridge to see the planner")
         truth = lambda: [r for r in _lines(logs / "truth_watch.log") if "x" in r]   # noqa: E731
         _wait(lambda: len(truth()) > 10, 30, "ground truth at the operator's host")
 
-        goal = hosts.popen("operator", [py, "-m", "dompi", "goal", str(GOAL[0]), str(GOAL[1]), "--wait", "60"],
+        goal = hosts.popen(place["operator"], [py, "-m", "dompi", "goal", str(GOAL[0]), str(GOAL[1]), "--wait", "60"],
                            dict(base, DOMPI_ROUTER=operator_router), logs / "goal.log")
         assert goal.wait(90) == 0, log("goal")
         _wait(lambda: truth()[-1]["v"] > 0.3, 60, "the robot to drive off")
+
+        # --- scan (robot) -> tracker, planner (compute) -> cmd_vel back at the robot's host
+        time.sleep(3.0)
+        lat = np.array([r["lat"] for r in _lines(logs / "latency_watch.log")]) * 1e3
+        assert lat.size > 20, "no cmd_vel planned from a scan reached the robot's host"
+        # (every host shares this machine's cores with the view's recording and two routers)
+        print(f"scan -> cmd_vel at the robot's host, {'three hosts' if split else 'one host'}: p50 {np.percentile(lat, 50):.1f} ms, "
+              f"p99 {np.percentile(lat, 99):.1f} ms, max {lat.max():.1f} ms (n {lat.size})")
+        assert np.percentile(lat, 50) < 100
+        if not split:
+            _wait(lambda: any(r.get("status", "").startswith("goal reached")
+                              for r in _lines(logs / "truth_watch.log")), 120, "the goal")
+            return
 
         # --- the operator's link: the robot carries on, the view catches up
         t_cut = hosts.cut("operator")

@@ -13,6 +13,7 @@ import datetime as dt
 import json
 import os
 import shutil
+import subprocess
 import sys
 import time
 
@@ -132,3 +133,19 @@ def test_only_the_planner_moves_the_robot(site, secure_router):
             s.close()
         bridge.close()
         chassis.close()
+
+
+def test_bench_bus_secure_reports_tls_beside_tcp(tmp_path):
+    out = tmp_path / "bus.json"
+    env = {k: v for k, v in os.environ.items() if k != "DOMPI_CERTS"}
+    proc = subprocess.run([sys.executable, "-m", "dompi", "bench", "bus", "--secure", "--count", "200",
+                           "--warmup", "20", "--json", str(out)], env=env, capture_output=True,
+                          text=True, timeout=180)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    for link in ("tcp", "tls"):
+        for kind in ("scan", "cmd_vel"):
+            r = data[link][kind]
+            assert r["count"] > 150, (link, kind, r)       # through the access control too
+            assert 0 < r["p50_ms"] <= r["p99_ms"] <= r["max_ms"] < 1000
+    assert "| scan | tls + access control |" in proc.stdout
