@@ -4,7 +4,11 @@ The sender stamps each message with ``time.time()`` just before encoding; the re
 process running a normal :class:`~dompi.node.Node`, takes ``time.time()`` in its handler, after the
 payload crossed the router, was queued, decoded and dispatched. So a "hop" is what a service sees:
 encode + Zenoh client → router → client + node queue + decode. Both processes read the same
-system clock. Two payloads: a scan (800 float32 ranges and intensities, ~6.5 kB) and a CmdVel.
+system clock. Two payloads: a scan (800 float32 ranges and intensities, ~6.5 kB) and a CmdVel,
+sent as the lidar and the planner would (on robot ``bench``).
+
+``--secure`` runs it twice, over plain TCP and over the secure profile (mutual TLS and the
+router's access control, with a throwaway site CA), and reports them side by side.
 """
 
 from __future__ import annotations
@@ -79,7 +83,7 @@ def receiver_main(argv: list[str]) -> int:
             if msg.seq == total - 1 and kind == "cmd_vel":
                 node.stop()  # the sender sends scans first, then cmd_vel
 
-        node.subscribe(f"bench/{kind}", cls, on_msg, depth=4096)
+        node.subscribe(kind, cls, on_msg, depth=4096)
     deadline = time.monotonic() + args.timeout
 
     def give_up_when_silent() -> None:
@@ -100,21 +104,30 @@ def receiver_main(argv: list[str]) -> int:
 
 
 def run_bench(count: int = 2000, rate_hz: float = 500.0, warmup: int = 200,
-              router: str | None = None, log=print) -> dict:
-    """Start a router (unless given) and a receiver process, send, and return the summary."""
+              router: str | None = None, log=print, secure: bool = False) -> dict:
+    """Start a router (unless given) and a receiver process, send, and return the summary.
+    ``secure``: the router and both ends over mutual TLS with access control."""
     own_router = None
-    if router is None:
-        own_router = RouterProcess().start()
-        router = own_router.endpoint
     with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ)
+        env.pop("DOMPI_CERTS", None)
+        if secure:
+            from .. import certs
+            certs.site(Path(tmp) / "certs", ["bench"])
+            env["DOMPI_CERTS"] = str(Path(tmp) / "certs")
+            own_router = RouterProcess(log_path=Path(tmp) / "router.log", certs=env["DOMPI_CERTS"],
+                                       robots=["bench"]).start()
+        elif router is None:
+            own_router = RouterProcess().start()
+        router = own_router.endpoint if own_router else router
         out = Path(tmp) / "rx.json"
         receiver = subprocess.Popen(
             [sys.executable, "-m", "dompi.bench.bus", "receiver", "--router", router,
              "--count", str(count), "--warmup", str(warmup), "--out", str(out)],
-            stdin=subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL, env=env,
         )
         try:
-            sent = _send(router, count, warmup, rate_hz, log)
+            sent = _send(router, count, warmup, rate_hz, log, env.get("DOMPI_CERTS", ""))
             receiver.wait(timeout=30)
         finally:
             if receiver.poll() is None:
@@ -140,12 +153,21 @@ def run_bench(count: int = 2000, rate_hz: float = 500.0, warmup: int = 200,
     return result
 
 
-def _send(router: str, count: int, warmup: int, rate_hz: float, log) -> int:
+def _send(router: str, count: int, warmup: int, rate_hz: float, log, certs_dir: str = "") -> int:
+    """Scans as the lidar, commands as the planner: the names the access rules know."""
+    import contextlib
+
+    from ..config import load
+
     rng = np.random.default_rng(1)
     period = 1.0 / rate_hz
-    with Node("bench_tx", robot="bench", router=router) as node:
+    cfg = load(env={**os.environ, "DOMPI_CERTS": certs_dir} if certs_dir else
+               {k: v for k, v in os.environ.items() if k != "DOMPI_CERTS"})
+    with contextlib.ExitStack() as stack:
+        nodes = {"scan": stack.enter_context(Node("lidar", cfg, robot="bench", router=router)),
+                 "cmd_vel": stack.enter_context(Node("planner", cfg, robot="bench", router=router))}
         for kind in KINDS:
-            pub = node.publisher(f"bench/{kind}")
+            pub = nodes[kind].publisher(kind)
             deadline = time.monotonic() + 20.0
             while not pub.matching_status.matching:
                 if time.monotonic() > deadline:
@@ -158,7 +180,7 @@ def _send(router: str, count: int, warmup: int, rate_hz: float, log) -> int:
             next_t = time.perf_counter()
             for _ in range(warmup + count):
                 msg.stamp = time.time()
-                node.publish(f"bench/{kind}", msg)
+                nodes[kind].publish(kind, msg)
                 next_t += period
                 delay = next_t - time.perf_counter()
                 if delay > 0:
@@ -186,14 +208,37 @@ def format_table(result: dict) -> str:
     return "\n".join(rows)
 
 
+def format_versus(tcp: dict, tls: dict) -> str:
+    rows = ["| message | link | received | p50 ms | p90 ms | p99 ms | max ms |", "|---|---|---|---|---|---|---|"]
+    for kind in KINDS:
+        for name, r in (("tcp", tcp[kind]), ("tls + access control", tls[kind])):
+            if not r["count"]:
+                rows.append(f"| {kind} | {name} | 0 | - | - | - | - |")
+                continue
+            rows.append(f"| {kind} | {name} | {r['count']}/{r['sent']} | {r['p50_ms']:.3f} | "
+                        f"{r['p90_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} |")
+    return "\n".join(rows)
+
+
 def run(args) -> int:
-    result = run_bench(count=args.count, rate_hz=args.rate, warmup=args.warmup, router=args.router,
-                       log=lambda s: print(s, file=sys.stderr))
-    print(format_table(result))
+    say = lambda s: print(s, file=sys.stderr)   # noqa: E731
+    if getattr(args, "secure", False):
+        if args.router:
+            raise SystemExit("dompi bench bus: --secure starts its own routers; drop --router")
+        tcp = run_bench(count=args.count, rate_hz=args.rate, warmup=args.warmup, log=say)
+        tls = run_bench(count=args.count, rate_hz=args.rate, warmup=args.warmup, log=say, secure=True)
+        print(format_versus(tcp, tls))
+        result = {"tcp": tcp, "tls": tls, "machine": tls["machine"]}
+    else:
+        result = run_bench(count=args.count, rate_hz=args.rate, warmup=args.warmup, router=args.router,
+                           log=say)
+        print(format_table(result))
     print(f"machine: {result['machine']['cpu_count']} cores, load {result['machine']['load_avg_1min']}")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        summary = {k: v for k, v in result.items() if k != "latency_ms"}
+        drop = lambda r: {k: v for k, v in r.items() if k != "latency_ms"}   # noqa: E731
+        summary = {"tcp": drop(result["tcp"]), "tls": drop(result["tls"]), "machine": result["machine"]} \
+            if "tls" in result else drop(result)
         Path(args.json).write_text(json.dumps(summary, indent=2))
         print(f"wrote {args.json}")
     return 0

@@ -330,6 +330,8 @@ def _benches(sub) -> None:
     p.add_argument("--warmup", type=int, default=200, help="untimed messages sent first")
     p.add_argument("--rate", type=_number, default=500.0, help="send rate, Hz")
     p.add_argument("--router", help="use this running router instead of starting one")
+    p.add_argument("--secure", action="store_true",
+                   help="run it over plain TCP and over mutual TLS with access control, side by side")
     p.set_defaults(func=_call("..bench.bus"))
 
     p = bsub.add_parser("scenarios", help="planners × scenarios in the lockstep simulator",
