@@ -3,6 +3,13 @@
 # SocketCAN can0). Every container uses the host network, so the router's loopback endpoint in
 # config/zenoh-router.json5 is everyone's, and SocketCAN is reachable. Send a goal with
 # `docker compose exec planner dompi goal 10 0`.
+#
+# The secure profile (mutual TLS, the router's access control): make the certificates and the
+# router's config, then start with config/secure.env (README, "Running across machines"):
+#   dompi certs --dir certs --robot r1 --host <the robot's address>
+#   dompi router --certs certs --robot r1 --listen 'tls/[::]:7447' --peer router.operator \
+#       --certs-at /etc/dompi/certs --write-config certs/router.json5
+#   docker-compose --env-file config/secure.env --profile hardware up -d
 
 x-python-service: &python-service
   build: .
@@ -11,8 +18,11 @@ x-python-service: &python-service
   restart: unless-stopped
   depends_on: [router]
   environment: &python-env
-    DOMPI_ROUTER: tcp/127.0.0.1:7447
+    DOMPI_ROUTER: ${DOMPI_ROUTER:-tcp/127.0.0.1:7447}
     DOMPI_ROBOT: ${DOMPI_ROBOT:-r1}
+    DOMPI_CERTS: ${DOMPI_CERTS:-}          # /etc/dompi/certs with config/secure.env
+  volumes: &certs
+    - ${DOMPI_CERTS_DIR:-./certs}:/etc/dompi/certs:ro
 
 x-health: &health
   interval: 5s
@@ -27,7 +37,8 @@ services:
     restart: unless-stopped
     command: ["-c", "/etc/zenoh/router.json5"]
     volumes:
-      - ./config/zenoh-router.json5:/etc/zenoh/router.json5:ro
+      - ${DOMPI_ROUTER_CONFIG:-./config/zenoh-router.json5}:/etc/zenoh/router.json5:ro
+      - ${DOMPI_CERTS_DIR:-./certs}:/etc/dompi/certs:ro
 
   tracker:
     <<: *python-service
@@ -82,6 +93,7 @@ services:
       DOMPI__BASE_BRIDGE__STATE_FILE: /var/lib/dompi/odom.json
     volumes:
       - dompi-state:/var/lib/dompi
+      - ${DOMPI_CERTS_DIR:-./certs}:/etc/dompi/certs:ro
     healthcheck:
       <<: *health
       test: ["CMD", "dompi", "health", "base_bridge", "--quiet"]
@@ -112,6 +124,7 @@ services:
       DOMPI__BASE_BRIDGE__STATE_FILE: /var/lib/dompi/odom.json
     volumes:
       - dompi-state:/var/lib/dompi
+      - ${DOMPI_CERTS_DIR:-./certs}:/etc/dompi/certs:ro
     healthcheck:
       <<: *health
       test: ["CMD", "dompi", "health", "base_bridge", "--quiet"]

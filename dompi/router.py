@@ -5,7 +5,8 @@ laptop, CI and the robot run one router configuration; ``--listen`` replaces its
 ``--certs DIR`` is the secure profile: TLS with mutual authentication against the site CA on
 every link, and the access control of :mod:`dompi.access` (deny by default). The TLS layer's
 refusals (no certificate, another CA, expired, not TLS at all) are counted and said in one line
-each; ``--print-config`` shows the configuration the router would run with.
+each; ``--print-config`` shows the configuration the router would run with; ``--write-config FILE``
+writes it as a file that ``dompi router --config`` and zenohd (the compose file's router) read.
 """
 
 from __future__ import annotations
@@ -73,12 +74,12 @@ def router_config(path: Path, listen: list[str] | None = None) -> zenoh.Config:
 
 
 def secure_config(cfg: zenoh.Config, certs: str, robots: list[str], identity: str | None = None,
-                  peers: list[str] = (), connect: list[str] = ()) -> None:
+                  peers: list[str] = (), connect: list[str] = (), certs_at: str | None = None) -> None:
     """The secure profile on top of a router config: its endpoints must be ``tls/``."""
     for ep in json.loads(cfg.get_json("listen/endpoints")) + list(connect):
         secure.check_endpoint(ep, "--listen/--connect")
     name = identity or f"router.{robots[0]}"
-    secure.router_tls(cfg, certs, name, robots, list(peers))
+    secure.router_tls(cfg, certs, name, robots, list(peers), certs_at)
     if connect:
         cfg.insert_json5("connect/endpoints", json.dumps(list(connect)))
         # a lost peer router is dialled again soon and often, as the nodes do
@@ -87,10 +88,35 @@ def secure_config(cfg: zenoh.Config, certs: str, robots: list[str], identity: st
         cfg.insert_json5("connect/timeout_ms", json.dumps({"router": -1, "peer": -1, "client": 0}))
 
 
+def _pruned(value):
+    """A config section without its unset (null) keys: what a hand-written file would say."""
+    if isinstance(value, dict):
+        return {k: _pruned(v) for k, v in value.items() if v is not None and _pruned(v) != {}}
+    return value
+
+
+def effective_config(cfg: zenoh.Config, secure_profile: bool) -> dict:
+    """The parts of a router config that dompi sets, as a file would hold them."""
+    out = {"mode": "router",
+           "listen": {"endpoints": json.loads(cfg.get_json("listen/endpoints"))},
+           "connect": {"endpoints": json.loads(cfg.get_json("connect/endpoints"))},
+           "scouting": {"multicast": {"enabled": False},
+                        "gossip": {"enabled": json.loads(cfg.get_json("scouting/gossip/enabled"))}},
+           "timestamping": _pruned(json.loads(cfg.get_json("timestamping")))}
+    if secure_profile:
+        retry = _pruned(json.loads(cfg.get_json("connect/retry")))
+        if retry:
+            out["connect"]["retry"] = retry
+        out["transport"] = {"link": {"tls": _pruned(json.loads(cfg.get_json("transport/link/tls")))}}
+        out["access_control"] = json.loads(cfg.get_json("access_control"))
+    return out
+
+
 def run(config_path: str | None = None, listen: list[str] | None = None,
         stop: threading.Event | None = None, certs: str | None = None,
         robots: list[str] | None = None, identity: str | None = None,
-        peers: list[str] = (), connect: list[str] = (), print_config: bool = False) -> int:
+        peers: list[str] = (), connect: list[str] = (), print_config: bool = False,
+        write_config: str | None = None, certs_at: str | None = None) -> int:
     """Serve until SIGINT/SIGTERM (or ``stop`` is set); returns a process exit code."""
     log = logs.setup("router")
     params = load()
@@ -98,11 +124,16 @@ def run(config_path: str | None = None, listen: list[str] | None = None,
     cfg = router_config(path, listen)
     robots = robots or [params.robot]
     if certs:
-        secure_config(cfg, certs, robots, identity, peers, connect)
-    if print_config:
-        print(json.dumps({k: json.loads(cfg.get_json(k)) for k in
-                          ("mode", "listen", "connect", "scouting", "transport/link/tls",
-                           "access_control")}, indent=2))
+        secure_config(cfg, certs, robots, identity, peers, connect, certs_at)
+    if print_config or write_config:
+        text = json.dumps(effective_config(cfg, bool(certs)), indent=2) + "\n"
+        if write_config:
+            Path(write_config).write_text(
+                "// Written by `dompi router --write-config`: the zenoh router's configuration, for\n"
+                "// `dompi router --config FILE` or zenohd -c FILE (the eclipse/zenoh container).\n" + text)
+            log.info("wrote %s", write_config)
+        else:
+            print(text, end="")
         return 0
     refusals = None
     if certs:
@@ -144,9 +175,12 @@ def cli(args) -> int:
                                   ("--peer", args.peer), ("--connect", args.connect)) if v]
     if secure_only and not args.certs:
         raise ConfigError(f"{secure_only[0]} needs --certs (it is part of the secure profile)")
+    if args.certs_at and not (args.write_config or args.print_config):
+        raise ConfigError("--certs-at is for a config written elsewhere: give --write-config FILE")
     return run(args.config, args.listen, certs=args.certs, robots=args.robot,
                identity=args.identity, peers=args.peer or [], connect=args.connect or [],
-               print_config=args.print_config)
+               print_config=args.print_config, write_config=args.write_config,
+               certs_at=args.certs_at)
 
 
 def free_port() -> int:

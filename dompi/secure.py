@@ -56,10 +56,13 @@ def client_tls(cfg: zenoh.Config, directory: str, name: str) -> None:
 
 
 def router_tls(cfg: zenoh.Config, directory: str, name: str, robots: list[str],
-               peers: list[str]) -> None:
+               peers: list[str], seen_at: str | None = None) -> None:
     """Listen (and dial other routers) with ``name``'s certificate, clients must show theirs,
-    and allow each subject only what :mod:`dompi.access` says."""
+    and allow each subject only what :mod:`dompi.access` says. ``seen_at``: the directory's
+    path where the router will run (a container's mount), for a config written to a file."""
     ca, cert, private = _files(directory, name, "--certs")
+    if seen_at:
+        ca, cert, private = (Path(seen_at) / p.name for p in (ca, cert, private))
     cfg.insert_json5("transport/link/tls/root_ca_certificate", json.dumps(str(ca)))
     cfg.insert_json5("transport/link/tls/enable_mtls", "true")
     for side in ("listen", "connect"):

@@ -179,6 +179,10 @@ def _bus_tools(sub) -> None:
     p.add_argument("--connect", action="append", metavar="ENDPOINT",
                    help="another router to mesh with, e.g. tls/10.0.0.1:7447 (repeatable)")
     p.add_argument("--print-config", action="store_true", help="print the configuration and exit")
+    p.add_argument("--write-config", metavar="FILE", help="write the configuration to FILE (for "
+                   "zenohd -c or dompi router --config) and exit")
+    p.add_argument("--certs-at", metavar="DIR", help="with --write-config: where the router will "
+                   "find --certs (a container's mount, e.g. /etc/dompi/certs)")
     p.set_defaults(func=_call("..router", "cli"))
 
     p = sub.add_parser("certs", help="make the site CA and a certificate per service and robot",

@@ -149,3 +149,48 @@ def test_bench_bus_secure_reports_tls_beside_tcp(tmp_path):
             assert r["count"] > 150, (link, kind, r)       # through the access control too
             assert 0 < r["p50_ms"] <= r["p99_ms"] <= r["max_ms"] < 1000
     assert "| scan | tls + access control |" in proc.stdout
+
+
+def test_a_written_router_config_is_the_secure_router(site, tmp_path):
+    """`dompi router --write-config` (what the compose file's zenohd reads) serves the same
+    profile: a planner's certificate gets in, a client without one does not."""
+    from dompi.router import free_port
+
+    port = free_port()
+    conf = tmp_path / "router.json5"
+    made = subprocess.run([sys.executable, "-m", "dompi", "router", "--certs", str(site["good"]),
+                           "--robot", ROBOT, "--listen", f"tls/localhost:{port}", "--write-config",
+                           str(conf)], capture_output=True, text=True, timeout=60)
+    assert made.returncode == 0, made.stderr
+    text = conf.read_text()
+    assert '"default_permission": "deny"' in text and '"enable_mtls": true' in text
+    log = tmp_path / "router.log"
+    with open(log, "wb") as out:
+        router = subprocess.Popen([sys.executable, "-m", "dompi", "router", "--config", str(conf)],
+                                  stdout=out, stderr=out, stdin=subprocess.DEVNULL)
+    try:
+        assert wait_until(lambda: "listening on" in log.read_text(), 20), log.read_text()
+        ep = f"tls/localhost:{port}"
+        assert _try_client(ep, site["good"], site["good"], f"planner.{ROBOT}")
+        assert not _try_client(ep, site["good"])
+    finally:
+        router.terminate()
+        router.wait(10)
+
+
+def test_the_compose_secure_env_points_every_service_at_tls():
+    exe = shutil.which("docker-compose")
+    assert exe, "docker-compose missing: run scripts/install-system-deps"
+    root = HELPERS.parents[2]
+    r = subprocess.run([exe, "--env-file", str(root / "config" / "secure.env"), "-f",
+                        str(root / "docker-compose.yml"), "--profile", "hardware", "config"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    import yaml
+    services = yaml.safe_load(r.stdout)["services"]
+    for name in ("planner", "tracker", "lidar-hw", "base_bridge-hw"):
+        env = services[name]["environment"]
+        assert env["DOMPI_ROUTER"].startswith("tls/") and env["DOMPI_CERTS"] == "/etc/dompi/certs", name
+        assert any(v["target"] == "/etc/dompi/certs" if isinstance(v, dict) else
+                   v.endswith(":/etc/dompi/certs:ro") for v in services[name]["volumes"]), name
+    assert "certs/router.json5" in json.dumps(services["router"]["volumes"])   # the written config
