@@ -158,6 +158,22 @@ def test_crossing_walk_end_to_end_with_its_recording(up_factory, tmp_path):
         assert f" - {entity} " in listing, f"{entity} missing from the recording"
 
 
+def test_secure_profile_reaches_the_goal_with_every_link_mutual_tls(up_factory):
+    up = up_factory("--secure")
+    rc, outcome = up.finish()
+    out = up.output()
+    assert rc == 0, out[-3000:]
+    assert outcome["reached"] and not outcome["collided"]
+    assert "router tls/localhost:" in out
+    logs = {name: (up.dir / "logs" / f"{name}.log").read_text()
+            for name in ("router", "sim", "lidar", "tracker", "planner", "base_bridge")}
+    assert "secure: mutual TLS against" in logs["router"] and "access control deny by default" in logs["router"]
+    for name in ("sim", "lidar", "tracker", "planner", "base_bridge"):
+        assert "connected to tls/localhost:" in logs[name], name
+    assert "refused a TLS connection" not in logs["router"]     # no probe, no stranger
+    assert (up.dir / "certs" / "planner.r1.crt").exists()
+
+
 def kill_mid_run(up: Up, service: str, limit_s: float) -> tuple[int, dict, str]:
     """Kill ``service`` while the robot drives; the wheels must be at rest within ``limit_s``,
     then the run goes on to its end."""
