@@ -18,11 +18,13 @@ EPILOG = """\
 environment:
   DOMPI_ROUTER   zenoh endpoint of the router (default tcp/127.0.0.1:7447)
   DOMPI_ROBOT    robot id, the <robot> in dompi/<robot>/<topic> (default r1)
+  DOMPI_CERTS    a `dompi certs` directory: mutual TLS to a tls/ router (the secure profile)
   DOMPI_CONFIG   parameter file (default config/params.yaml)
   DOMPI_LOG      log level (DEBUG, INFO, WARNING)
 
 examples:
   dompi router                     # start the local zenoh router
+  dompi certs --dir certs --robot r1   # a site CA and a certificate per service
   dompi nodes                      # what runs: nodes, what they publish and subscribe to
   dompi topics                     # every topic: type, rate, publishers, subscribers
   dompi echo odom                  # print odometry as it arrives
