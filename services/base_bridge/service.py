@@ -41,6 +41,7 @@ class BaseBridgeService:
         self._last_faults = 0
         self._next_state = 0.0
         self._resuming = False
+        self._dropped_in_row = 0
         self._load_checkpoint()
         node.subscribe("cmd_vel", CmdVel, self.on_cmd_vel, depth=4)
         if self.safety is not None:
@@ -147,7 +148,13 @@ class BaseBridgeService:
                 self._send(self.bridge.command_frame(time.monotonic()))
 
     def on_cmd_vel(self, msg: CmdVel) -> None:
-        if not self.bridge.on_cmd_vel(msg.v, msg.w, time.monotonic()):
+        if self.bridge.on_cmd_vel(msg.v, msg.w, time.monotonic()):
+            self._dropped_in_row = 0
+            return
+        # One or two cross a start or a stop (the token and the commands are separate samples);
+        # commands that keep coming with no source alive are someone else's, and said.
+        self._dropped_in_row += 1
+        if self._dropped_in_row > 5:
             self.node.warn_throttled("no source", f"cmd_vel dropped: {self.p.cmd_source} is not alive "
                                      f"({self.bridge.counters.cmd_without_source} so far)")
 

@@ -131,6 +131,18 @@ def test_a_killed_planner_is_answered_by_zero_at_once_not_after_the_timeout(spaw
         bridge.close()
 
 
+def test_a_stranger_s_cmd_vel_with_no_planner_alive_is_dropped_and_said(spawn, chassis):
+    bridge = start_bridge(spawn, chassis.adapter.endpoint.url)
+    stranger = spawn("cmd_pub", "0.5", "0.0", "1e9", "stranger")   # not the configured source
+    try:
+        assert stranger.wait_for("ready", 20)
+        assert wait_until(lambda: "cmd_vel dropped: planner is not alive" in bridge.stderr(), 15), bridge.stderr()
+        assert not [c for c in chassis.commands if c[1] != 0.0], "a stranger's command moved the robot"
+    finally:
+        stranger.close()
+        bridge.close()
+
+
 def test_silent_chassis_and_dropped_link_are_reported_and_recovered(spawn, chassis):
     bridge = start_bridge(spawn, chassis.adapter.endpoint.url)
     pub = spawn("cmd_pub", "0.2", "0.0")
