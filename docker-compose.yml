@@ -12,10 +12,14 @@
 #   docker-compose --env-file config/secure.env --profile hardware up -d
 
 x-python-service: &python-service
-  build: .
+  build:
+    context: .
+    args:
+      BASE: ${DOMPI_BASE_IMAGE:-python:3.11-slim-bookworm}   # scripts/compose-up: dompi-base:bookworm offline
   image: dompi:latest
   network_mode: host
-  restart: unless-stopped
+  restart: always                        # a crash or a `docker kill`: started again
+  stop_grace_period: 10s                 # SIGTERM reaches the service (PID 1): the bridge sends zero
   depends_on: [router]
   environment: &python-env
     DOMPI_ROUTER: ${DOMPI_ROUTER:-tcp/127.0.0.1:7447}
@@ -32,9 +36,11 @@ x-health: &health
 
 services:
   router:
-    image: eclipse/zenoh:1.10.2          # the same 1.10.x as the eclipse-zenoh Python package
+    # eclipse/zenoh at the same 1.10.x as the eclipse-zenoh Python package; where no registry is
+    # reachable DOMPI_ROUTER_IMAGE=dompi:latest, whose entrypoint runs `dompi router -c FILE`
+    image: ${DOMPI_ROUTER_IMAGE:-eclipse/zenoh:1.10.2}
     network_mode: host
-    restart: unless-stopped
+    restart: always
     command: ["-c", "/etc/zenoh/router.json5"]
     volumes:
       - ${DOMPI_ROUTER_CONFIG:-./config/zenoh-router.json5}:/etc/zenoh/router.json5:ro
@@ -104,11 +110,16 @@ services:
     <<: *python-service
     profiles: [hardware]
     command: ["python", "-m", "services.lidar"]
-    devices:
-      - ${LIDAR_DEVICE:-/dev/ttyUSB0}:/dev/rplidar
+    # /dev itself, not the one device: a lidar plugged in late (or again) is found, and a robot
+    # without it starts and says "waiting for the RPLIDAR" instead of refusing to create the
+    # container; the cgroup rule lets it open USB serial adapters (ttyUSB 188, ttyACM 166) only
+    volumes:
+      - /dev:/dev
+      - ${DOMPI_CERTS_DIR:-./certs}:/etc/dompi/certs:ro
+    device_cgroup_rules: ["c 188:* rmw", "c 166:* rmw"]
     environment:
       <<: *python-env
-      LIDAR_PORT: /dev/rplidar
+      LIDAR_PORT: ${LIDAR_DEVICE:-/dev/ttyUSB0}
     healthcheck:
       <<: *health
       test: ["CMD", "dompi", "health", "lidar", "--quiet"]

@@ -166,7 +166,7 @@ def _bus_tools(sub) -> None:
     p = sub.add_parser("router", help="run the embedded zenoh router",
                        description="Run a zenoh router (zenoh-python in router mode) configured "
                                    "from config/zenoh-router.json5. Stop it with Ctrl-C.")
-    p.add_argument("--config", help="router config file (default: zenoh.router_config)")
+    p.add_argument("-c", "--config", help="router config file (default: zenoh.router_config); -c as zenohd takes it")
     p.add_argument("--listen", action="append", metavar="ENDPOINT",
                    help="endpoint to listen on instead of the file's, e.g. tcp/127.0.0.1:7448 "
                         "(repeatable)")
