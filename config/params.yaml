@@ -187,6 +187,7 @@ planner:
     tracks_timeout_s: 0.5
     scan_timeout_s: 0.5
     published_samples: 8
+    hold_without: []                # drive only while these services are alive, e.g. [viz]; [] = carry on
 
 tracker:
   segmentation:

@@ -37,7 +37,8 @@ ROLES: dict[str, Role] = {
     "lidar": Role(puts=("scan",)),
     "tracker": Role(puts=("tracks",), subscribes=("scan", "odom")),
     "planner": Role(puts=("cmd_vel", "plan", "local_plan"),
-                    subscribes=("odom", "scan", "tracks", "goal")),
+                    subscribes=("odom", "scan", "tracks", "goal"),
+                    watches=("*",)),            # planner.service.hold_without names any of them
     "base_bridge": Role(puts=("odom", "base/state", "safety"),
                         subscribes=("cmd_vel", "scan", "tracks"), watches=("planner",)),
     "sim": Role(puts=("sim/truth",), subscribes=("goal",)),

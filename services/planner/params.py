@@ -151,6 +151,9 @@ class ServiceParams:
     tracks_timeout_s: float = param(0.5, gt=0.0)
     scan_timeout_s: float = param(0.5, gt=0.0)
     published_samples: int = param(8, ge=0)           # sampled rollouts in local_plan
+    # services whose liveliness the robot drives by (e.g. [viz], the operator's view): while one
+    # is gone the command is zero and the goal kept; [] (default) carries on without anyone
+    hold_without: list[str] = param([])
 
 
 # The critics' parameters are declared with the critics (services/planner/mppi/critics/): one

@@ -89,6 +89,14 @@ class PlannerService:
         node.subscribe("tracks", Tracks, self.on_tracks, depth=2)
         node.subscribe("goal", Goal, self.on_goal, depth=4)
         self.timer = node.timer(1.0 / self.p.rate_hz, self.step)
+        self.alive: dict[str, bool] = {name: False for name in self.p.hold_without}
+        for name in self.p.hold_without:
+            node.watch_liveliness(name, lambda alive, name=name: self.on_alive(name, alive))
+
+    def on_alive(self, name: str, alive: bool) -> None:
+        self.alive[name] = alive
+        self.node.log.info("%s is %s%s", name, "back" if alive else "gone",
+                           "" if alive else ": holding (planner.service.hold_without)")
 
     def warm_up(self) -> None:
         t0 = time.perf_counter()
@@ -134,6 +142,9 @@ class PlannerService:
     def stale_reason(self, now: float) -> str | None:
         if self.goal is None:
             return self.refused or Status.IDLE.says("no goal")
+        gone = [name for name, alive in self.alive.items() if not alive]
+        if gone:
+            return Status.WAITING.says(f"{', '.join(gone)} not alive (planner.service.hold_without)")
         checks = [("odom", self.odom, self.p.odom_timeout_s), ("scan", self.scan, self.p.scan_timeout_s)]
         if self.planner.dynamic:
             checks.append(("tracks", self.tracks, self.p.tracks_timeout_s))

@@ -95,6 +95,9 @@ def test_only_the_planner_declares_the_planner_s_token():
     assert _allowed(acl, "operator", "liveliness_token", "ingress", "dompi/r1/health/goal")
     assert _allowed(acl, "base_bridge.r1", "declare_liveliness_subscriber", "ingress",
                     "dompi/r1/health/planner")
+    assert _allowed(acl, "planner.r1", "declare_liveliness_subscriber", "ingress",   # hold_without
+                    "dompi/r1/health/viz")
+    assert not _allowed(acl, "lidar.r1", "declare_liveliness_subscriber", "ingress", "dompi/r1/health/viz")
 
 
 def test_a_peer_router_speaks_for_whom_it_serves():

@@ -100,3 +100,33 @@ def test_a_goal_in_a_frame_the_planner_does_not_plan_in_is_refused_and_said_so(s
     finally:
         plan.close()
         watcher.close()
+
+
+def test_hold_without_stops_while_a_named_service_is_gone_and_goes_on_when_it_is_back(spawn):
+    """planner.service.hold_without: [idle] — the operator's view, say: while its liveliness token
+    is gone the command is zero and the goal is kept; back, the robot drives on to the goal."""
+    from conftest import Proc, bus_env
+
+    watcher, seen = watch_status(spawn)
+    base = spawn("kinematic_base")
+    env = dict(bus_env(spawn.endpoint, spawn.robot), DOMPI__PLANNER__SERVICE__HOLD_WITHOUT="[idle]")
+    plan = Proc([sys.executable, "-m", "services.planner"], env, spawn.workdir, "planner")
+    console = spawn("idle")
+    try:
+        assert wait_until(lambda: "idle: no goal" in seen, 30), plan.stderr()
+        goal = spawn("goal", "3.0", "0.0", cli=True)
+        assert goal.popen.wait(20) == 0, goal.stderr()
+        assert wait_until(lambda: poses(base) and poses(base)[-1]["v"] > 0.3, 20), (seen[-3:], plan.stderr())
+        console.popen.kill()                                  # the view is gone
+        assert wait_until(lambda: seen and seen[-1].startswith("waiting: idle not alive"), 10), seen[-3:]
+        time.sleep(0.5)
+        x_held = poses(base)[-1]["x"]
+        assert abs(poses(base)[-1]["v"]) < 1e-6, "held: the command is zero"
+        assert x_held < 2.7, "it reached the goal before the test could hold it"
+        back = spawn("idle")
+        assert wait_until(lambda: "goal reached" in seen, 30), (seen[-3:], plan.stderr())
+        assert "idle is gone: holding" in plan.stderr() and "idle is back" in plan.stderr()
+        back.close()
+    finally:
+        plan.close()
+        watcher.close()
