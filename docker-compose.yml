@@ -71,6 +71,10 @@ services:
       DOMPI__SIM__SERVICE__SCENARIO: ${DOMPI_SCENARIO:-crossing_walk}
       DOMPI__SIM__SERVICE__CHASSIS: tcp:127.0.0.1:5760
       DOMPI__SIM__SERVICE__LIDAR: tcp:127.0.0.1:5761
+      # a new world starts the robot at the scenario's start: the last run's checkpoint is wrong
+      DOMPI__SIM__SERVICE__BRIDGE_STATE_FILE: /var/lib/dompi/odom.json
+    volumes:
+      - dompi-state:/var/lib/dompi
     healthcheck:
       <<: *health
       test: ["CMD", "dompi", "health", "sim", "--quiet"]
@@ -91,7 +95,9 @@ services:
     <<: *python-service
     profiles: [sim]
     command: ["python", "-m", "services.base_bridge"]
-    depends_on: [router, sim]
+    depends_on:                          # after the sim has cleared the last run's checkpoint
+      router: {condition: service_started}
+      sim: {condition: service_healthy}
     environment:
       <<: *python-env
       CAN_INTERFACE: slcan

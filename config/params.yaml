@@ -52,6 +52,7 @@ sim:
     chassis: tcp:127.0.0.1:5760   # the simulated chassis' SLCAN adapter (tcp:HOST:PORT or pty:PATH)
     lidar: tcp:127.0.0.1:5761     # the RPLIDAR emulator (tcp:HOST:PORT or pty:PATH)
     hold_until_goal: true         # people wait for the first goal
+    bridge_state_file: ""         # the bridge's odometry checkpoint, removed as a new world starts
 
 planner:
   critics: [constraint, goal, goal_angle, path_align, path_follow, path_angle, prefer_forward,

@@ -40,6 +40,14 @@ class SimService:
         p = cfg.service
         self.node = node
         self.p = p
+        if p.bridge_state_file:
+            from pathlib import Path
+            try:
+                Path(p.bridge_state_file).unlink(missing_ok=True)
+            except OSError as exc:
+                node.log.warning("cannot remove the bridge's checkpoint %s: %s", p.bridge_state_file, exc)
+            else:
+                node.log.info("a new world: the bridge's checkpoint %s is gone", p.bridge_state_file)
         scenario = load_scenario(p.scenario)
         self.episode = scenario.draw(p.seed, p.run)
         self.chassis = SimulatedChassis(seed=p.seed)

@@ -17,3 +17,6 @@ class SimServiceParams:
     chassis: str = param("tcp:127.0.0.1:5760")  # the simulated chassis' SLCAN: tcp:HOST:PORT or pty:PATH
     lidar: str = param("tcp:127.0.0.1:5761")    # the RPLIDAR emulator: tcp:HOST:PORT or pty:PATH
     hold_until_goal: bool = param(True)         # people wait for the first goal (the stack's start-up)
+    # the base bridge's odometry checkpoint, removed as a new world starts: the robot is at the
+    # scenario's start, not where the last run left it ("" = none; compose's sim profile sets it)
+    bridge_state_file: str = param("")

@@ -274,3 +274,21 @@ def test_garbage_on_every_topic_kills_nobody(up_factory, tmp_path):
     rc, outcome = up.finish()
     assert not outcome["restarts"], outcome
     assert rc == 0, up.output()[-3000:]
+
+
+def test_a_new_sim_world_removes_the_bridge_s_checkpoint(spawn, tmp_path):
+    """Compose's sim profile keeps the bridge's checkpoint in a volume across runs; a new world
+    starts the robot at the scenario's start, so the sim removes the last run's checkpoint."""
+    from conftest import Proc, bus_env
+
+    state = tmp_path / "odom.json"
+    state.write_text('{"x": 9.78, "y": 0.0, "theta": 0.0}')
+    env = dict(bus_env(spawn.endpoint, spawn.robot), DOMPI__SIM__SERVICE__BRIDGE_STATE_FILE=str(state),
+               DOMPI__SIM__SERVICE__CHASSIS="tcp:127.0.0.1:0", DOMPI__SIM__SERVICE__LIDAR="tcp:127.0.0.1:0")
+    sim = Proc([sys.executable, "-m", "sim"], env, tmp_path, "sim")
+    try:
+        assert sim.wait_for("checkpoint", 60, stream="stderr"), sim.stderr()
+        assert not state.exists()
+        assert f"a new world: the bridge's checkpoint {state} is gone" in sim.stderr()
+    finally:
+        sim.close()
