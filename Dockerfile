@@ -5,15 +5,11 @@
 # wheelhouse/: wheels made on the host from the pinned pyproject.toml (scripts/compose-up); when
 # it holds a requirements.txt the image is built without the network, else from PyPI.
 ARG BASE=python:3.11-slim-bookworm
-FROM ${BASE}
 
-# gcc and make build the firmware core for the simulated chassis; the local base has them
-RUN if ! command -v gcc >/dev/null || ! command -v make >/dev/null; then \
-        apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev make \
-        && rm -rf /var/lib/apt/lists/*; fi
-
+# ---- the pinned packages in a venv; the wheelhouse stays in this stage, not in the image
+FROM ${BASE} AS packages
 RUN python3 -m venv /opt/venv
-ENV PATH=/opt/venv/bin:$PATH PYTHONUNBUFFERED=1
+ENV PATH=/opt/venv/bin:$PATH
 COPY wheelhouse /wheelhouse
 COPY pyproject.toml /opt/dompi/pyproject.toml
 RUN if [ -f /wheelhouse/requirements.txt ]; then \
@@ -24,8 +20,17 @@ RUN if [ -f /wheelhouse/requirements.txt ]; then \
         pip install --no-cache-dir -r /tmp/req.txt; \
     fi
 
+# ---- the image: the base, the venv, the code
+FROM ${BASE}
+# gcc and make build the firmware core for the simulated chassis; the local base has them
+RUN if ! command -v gcc >/dev/null || ! command -v make >/dev/null; then \
+        apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev make \
+        && rm -rf /var/lib/apt/lists/*; fi
+COPY --from=packages /opt/venv /opt/venv
+ENV PATH=/opt/venv/bin:$PATH PYTHONUNBUFFERED=1
+
 WORKDIR /opt/dompi
-COPY README.md ./
+COPY pyproject.toml README.md ./
 COPY dompi dompi
 COPY services services
 COPY sim sim
