@@ -6,12 +6,24 @@ and counted, not an error); errors are ``LidarError`` with one readable sentence
 
 from __future__ import annotations
 
+import errno
 import struct
 import time
 
 import serial
 
 from dompi import rplidar as P
+
+
+def _why(exc: Exception) -> str:
+    """pyserial's reason, in a few words where it is a common one (it repeats the path twice)."""
+    code = getattr(exc, "errno", None)
+    text = str(exc)
+    if code == errno.ENOENT or "No such file or directory" in text:
+        return "no such device (is the lidar plugged in, and the path right?)"
+    if code == errno.EACCES or "Permission denied" in text:
+        return "permission denied (the user needs the serial port's group, e.g. dialout)"
+    return text
 
 
 class LidarError(Exception):
@@ -35,7 +47,7 @@ class RplidarDriver:
             self.port = serial.serial_for_url(self.url, baudrate=self.baudrate, timeout=0.02,
                                               write_timeout=self.timeout_s)
         except (serial.SerialException, OSError, ValueError) as exc:
-            raise LidarError(f"cannot open {self.url}: {exc}") from None
+            raise LidarError(f"cannot open {self.url}: {_why(exc)}") from None
 
     def close(self) -> None:
         port, self.port = self.port, None

@@ -171,7 +171,7 @@ def test_hardware_profile_without_devices_says_what_is_missing_and_waits(built):
         lidar = _run(*COMPOSE, "logs", "--no-color", "lidar-hw").stdout
         bridge = _run(*COMPOSE, "logs", "--no-color", "base_bridge-hw").stdout
         print(lidar[-1500:], bridge[-1500:], sep="\n")
-        assert "waiting for the RPLIDAR on /dev/ttyUSB0" in lidar
+        assert "waiting for the RPLIDAR on /dev/ttyUSB0" in lidar and "no such device" in lidar
         assert "can0" in bridge
         for svc in ("lidar-hw", "base_bridge-hw"):
             info = json.loads(_run("docker", "inspect", _container(svc)).stdout)[0]

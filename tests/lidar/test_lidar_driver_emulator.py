@@ -166,3 +166,11 @@ def test_exit_stops_the_motor_and_the_scan(endpoint):
     assert wait_until(lambda: col.count() >= 1, 10)
     runner.stop()
     assert wait_until(lambda: emu._pwm == 0 and emu._mode is None, 2)
+
+
+def test_a_missing_device_is_said_in_a_few_words(tmp_path):
+    from services.lidar.driver import LidarError, RplidarDriver
+
+    with pytest.raises(LidarError) as err:
+        RplidarDriver(str(tmp_path / "ttyUSB9")).open()
+    assert str(err.value) == f"cannot open {tmp_path / 'ttyUSB9'}: no such device (is the lidar plugged in, and the path right?)"
