@@ -29,7 +29,6 @@ class Role:
     subscribes: tuple[str, ...] = ()
     watches: tuple[str, ...] = ()       # services whose liveliness it follows
     queries_stats: bool = False         # asks other services for their counters
-    own_token: bool = True              # declares health/<service> and stats/<service>
     site_wide: bool = False             # on every robot of the site, not one
 
 
@@ -86,26 +85,24 @@ def _grants(rules: _Rules, tag: str, role: Role, service: str, robots: list[str]
         stats = [keys.stats_pattern(r) for r in robots]
         ids.append(rules.add(f"{tag}-asks-stats", ["query"], ["ingress"], stats))
         ids.append(rules.add(f"{tag}-stats-answers", ["reply", "declare_queryable"], ["egress"], stats))
-    if role.own_token and not role.site_wide:
-        ids.append(rules.add(f"{tag}-token", ["liveliness_token"], ["ingress"],
-                             [keys.health_key(service, r) for r in robots]))
-        stats = [keys.key(f"stats/{service}", r) for r in robots]
-        ids.append(rules.add(f"{tag}-stats", ["declare_queryable", "reply"], ["ingress"], stats))
-        ids.append(rules.add(f"{tag}-stats-asked", ["query"], ["egress"], stats))
-    elif role.own_token:
-        # Site-wide tools (dompi goal, nodes, stats, up's monitor) declare their token and stats
-        # under the robot they talk to, by tool name: any name but a robot service's (deny wins).
-        ids.append(rules.add(f"{tag}-token", ["liveliness_token"], ["ingress"],
-                             [keys.health_pattern(r) for r in robots]))
+    # its own liveliness token and stats queryable: a robot's service by its name; the site-wide
+    # tools (dompi goal, nodes, stats, up's monitor) by tool name, any name but a service's
+    if role.site_wide:
+        tokens = [keys.health_pattern(r) for r in robots]
         stats = [keys.stats_pattern(r) for r in robots]
-        ids.append(rules.add(f"{tag}-stats", ["declare_queryable", "reply"], ["ingress"], stats))
-        ids.append(rules.add(f"{tag}-stats-asked", ["query"], ["egress"], stats))
+    else:
+        tokens = [keys.health_key(service, r) for r in robots]
+        stats = [keys.key(f"stats/{service}", r) for r in robots]
+    ids.append(rules.add(f"{tag}-token", ["liveliness_token"], ["ingress"], tokens))
+    ids.append(rules.add(f"{tag}-stats", ["declare_queryable", "reply"], ["ingress"], stats))
+    ids.append(rules.add(f"{tag}-stats-asked", ["query"], ["egress"], stats))
+    if role.site_wide:
         services = [s for s, other in ROLES.items() if not other.site_wide]
         ids.append(rules.add(f"{tag}-not-a-service", ["liveliness_token", "declare_queryable"],
                              ["ingress"],
                              [keys.health_key(s, r) for r in robots for s in services]
                              + [keys.key(f"stats/{s}", r) for r in robots for s in services],
-                             permission="deny"))
+                             permission="deny"))     # an explicit deny wins over the allow
     return ids
 
 

@@ -171,11 +171,6 @@ def site(directory: Path, robots: list[str], hosts: tuple[str, ...] = ("localhos
     return written
 
 
-def common_name(cert_path: Path) -> str:
-    cert = x509.load_pem_x509_certificate(Path(cert_path).read_bytes())
-    return cert.subject.get_attributes_for_oid(NameOID.COMMON_NAME)[0].value
-
-
 def cli(args) -> int:
     directory = Path(args.dir)
     for robot in args.robot:

@@ -150,11 +150,10 @@ class Node:
             cfg.insert_json5("listen/endpoints", json.dumps(z.listen or ["tcp/127.0.0.1:0"]))
         if z.certs:
             secure.check_endpoint(self.router)
+            secure.client_tls(cfg, z.certs, secure.identity(self.name, self.robot, z.identity))
         elif self.router.startswith("tls/"):
             raise UserError(f"zenoh.router is {self.router}, a TLS endpoint: set zenoh.certs "
                             "(DOMPI_CERTS) to a `dompi certs` directory")
-        if z.certs:
-            secure.client_tls(cfg, z.certs, secure.identity(self.name, self.robot, z.identity))
         return cfg
 
     @property

@@ -73,13 +73,12 @@ def router_config(path: Path, listen: list[str] | None = None) -> zenoh.Config:
     return cfg
 
 
-def secure_config(cfg: zenoh.Config, certs: str, robots: list[str], identity: str | None = None,
+def secure_config(cfg: zenoh.Config, certs: str, robots: list[str], identity: str,
                   peers: list[str] = (), connect: list[str] = (), certs_at: str | None = None) -> None:
     """The secure profile on top of a router config: its endpoints must be ``tls/``."""
     for ep in json.loads(cfg.get_json("listen/endpoints")) + list(connect):
         secure.check_endpoint(ep, "--listen/--connect")
-    name = identity or f"router.{robots[0]}"
-    secure.router_tls(cfg, certs, name, robots, list(peers), certs_at)
+    secure.router_tls(cfg, certs, identity, robots, list(peers), certs_at)
     if connect:
         cfg.insert_json5("connect/endpoints", json.dumps(list(connect)))
         # a lost peer router is dialled again soon and often, as the nodes do
@@ -123,6 +122,7 @@ def run(config_path: str | None = None, listen: list[str] | None = None,
     path = Path(config_path) if config_path else params.resolve(params.zenoh.router_config)
     cfg = router_config(path, listen)
     robots = robots or [params.robot]
+    identity = identity or f"router.{robots[0]}"
     if certs:
         secure_config(cfg, certs, robots, identity, peers, connect, certs_at)
     if print_config or write_config:
@@ -159,7 +159,7 @@ def run(config_path: str | None = None, listen: list[str] | None = None,
     if certs:
         acl = json.loads(cfg.get_json("access_control"))
         log.info("secure: mutual TLS against %s as %s; access control deny by default, %d "
-                 "subjects (%s)", Path(certs) / "ca.crt", identity or f"router.{robots[0]}",
+                 "subjects (%s)", Path(certs) / "ca.crt", identity,
                  len(acl["subjects"]), ", ".join(c for s in acl["subjects"] for c in s["cert_common_names"]))
     try:
         while not (flag["stop"] or stopping.is_set()):

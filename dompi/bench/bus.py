@@ -127,7 +127,7 @@ def run_bench(count: int = 2000, rate_hz: float = 500.0, warmup: int = 200,
             stdin=subprocess.DEVNULL, env=env,
         )
         try:
-            sent = _send(router, count, warmup, rate_hz, log, env.get("DOMPI_CERTS", ""))
+            sent = _send(router, count, warmup, rate_hz, log, env)
             receiver.wait(timeout=30)
         finally:
             if receiver.poll() is None:
@@ -153,16 +153,16 @@ def run_bench(count: int = 2000, rate_hz: float = 500.0, warmup: int = 200,
     return result
 
 
-def _send(router: str, count: int, warmup: int, rate_hz: float, log, certs_dir: str = "") -> int:
-    """Scans as the lidar, commands as the planner: the names the access rules know."""
+def _send(router: str, count: int, warmup: int, rate_hz: float, log, env: dict) -> int:
+    """Scans as the lidar, commands as the planner: the names the access rules know. ``env``
+    is the receiver's environment (secure or not), read as its config is."""
     import contextlib
 
     from ..config import load
 
     rng = np.random.default_rng(1)
     period = 1.0 / rate_hz
-    cfg = load(env={**os.environ, "DOMPI_CERTS": certs_dir} if certs_dir else
-               {k: v for k, v in os.environ.items() if k != "DOMPI_CERTS"})
+    cfg = load(env=env)
     with contextlib.ExitStack() as stack:
         nodes = {"scan": stack.enter_context(Node("lidar", cfg, robot="bench", router=router)),
                  "cmd_vel": stack.enter_context(Node("planner", cfg, robot="bench", router=router))}
@@ -195,16 +195,18 @@ def machine_info() -> dict:
             "python": platform.python_version(), "load_avg_1min": load1}
 
 
+def _row(cells: list[str], r: dict) -> str:
+    """A table row: its leading cells, then p50/p90/p99/max (dashes when nothing arrived)."""
+    stats = [f"{r[k]:.3f}" for k in ("p50_ms", "p90_ms", "p99_ms", "max_ms")] if r["count"] else ["-"] * 4
+    return "| " + " | ".join([*cells, *stats]) + " |"
+
+
 def format_table(result: dict) -> str:
     rows = ["| message | timed at | sent | received | p50 ms | p90 ms | p99 ms | max ms |",
             "|---|---|---|---|---|---|---|---|"]
     for kind in KINDS:
         for where, r in (("handler", result[kind]), ("zenoh callback", result[kind]["transport"])):
-            if not r["count"]:
-                rows.append(f"| {kind} | {where} | {r['sent']} | 0 | - | - | - | - |")
-                continue
-            rows.append(f"| {kind} | {where} | {r['sent']} | {r['count']} | {r['p50_ms']:.3f} | "
-                        f"{r['p90_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} |")
+            rows.append(_row([kind, where, str(r["sent"]), str(r["count"])], r))
     return "\n".join(rows)
 
 
@@ -212,11 +214,7 @@ def format_versus(tcp: dict, tls: dict) -> str:
     rows = ["| message | link | received | p50 ms | p90 ms | p99 ms | max ms |", "|---|---|---|---|---|---|---|"]
     for kind in KINDS:
         for name, r in (("tcp", tcp[kind]), ("tls + access control", tls[kind])):
-            if not r["count"]:
-                rows.append(f"| {kind} | {name} | 0 | - | - | - | - |")
-                continue
-            rows.append(f"| {kind} | {name} | {r['count']}/{r['sent']} | {r['p50_ms']:.3f} | "
-                        f"{r['p90_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} |")
+            rows.append(_row([kind, name, f"{r['count']}/{r['sent']}" if r["count"] else "0"], r))
     return "\n".join(rows)
 
 

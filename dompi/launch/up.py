@@ -78,14 +78,16 @@ class Stack:
         if missing:
             raise UserError(f"--certs {directory}: no certificate for {', '.join(missing)} "
                             f"(make them with `dompi certs --dir {directory} --robot {self.robot}`)")
-        os.environ["DOMPI_CERTS"] = str(directory.resolve())   # for up's own node, as for children
-        self.cfg = load()
-        return directory.resolve()
+        directory = directory.resolve()
+        self.cfg = load(env={**os.environ, "DOMPI_CERTS": str(directory)})   # up's own node's
+        return directory
 
     def _env(self, **extra) -> dict:
         env = child_env(None, DOMPI_ROUTER=self.endpoint, DOMPI_ROBOT=self.robot, **extra)
         if self.certs is None:
             env.pop("DOMPI_CERTS", None)
+        else:
+            env["DOMPI_CERTS"] = str(self.certs)
         return env
 
     def _add(self, name: str, argv: list[str], **env) -> None:

@@ -82,7 +82,8 @@ class BaseBridge:
         return True
 
     def source_found(self) -> None:
-        self.source_alive = True if self.source_alive is not None else None
+        if self.source_alive is not None:
+            self.source_alive = True
 
     def source_lost(self) -> None:
         """The cmd_vel publisher died: its last command is void now, not after the timeout."""

@@ -45,7 +45,6 @@ class Hosts:
 
     def __init__(self, names: list[str]):
         self.names = list(names)
-        self.all = list(names)           # addresses stay put if a test uses fewer hosts
         self.prefix = f"dompi-t{os.getpid()}-"
         self.switch = self.prefix + "switch"
         self.procs: list[subprocess.Popen] = []
@@ -55,7 +54,7 @@ class Hosts:
         return self.prefix + host
 
     def address(self, host: str) -> str:
-        return f"{SUBNET}.{self.all.index(host) + 1}"
+        return f"{SUBNET}.{self.names.index(host) + 1}"
 
     def make(self) -> "Hosts":
         for stale in _stale_namespaces():
@@ -119,7 +118,7 @@ class Hosts:
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
-        for host in self.all:
+        for host in self.names:
             _ip("netns", "delete", self.ns(host), check=False)
         _ip("netns", "delete", self.switch, check=False)
 

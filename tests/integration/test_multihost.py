@@ -75,7 +75,6 @@ def test_crossing_walk_across_three_hosts_with_link_faults(hosts, tmp_path, spli
     the latency beside (no link faults there: nothing to cut)."""
     site = tmp_path / "certs"
     if not split:
-        hosts.names = ["robot"]
         place = {"robot": "robot", "compute": "robot", "operator": "robot"}
     else:
         place = {h: h for h in ("robot", "compute", "operator")}
