@@ -125,7 +125,7 @@ services:
     device_cgroup_rules: ["c 188:* rmw", "c 166:* rmw"]
     environment:
       <<: *python-env
-      LIDAR_PORT: ${LIDAR_DEVICE:-/dev/ttyUSB0}
+      LIDAR_PORT: ${LIDAR_PORT:-/dev/ttyUSB0}
     healthcheck:
       <<: *health
       test: ["CMD", "dompi", "health", "lidar", "--quiet"]
@@ -136,7 +136,7 @@ services:
     command: ["python", "-m", "services.base_bridge"]
     environment:
       <<: *python-env
-      CAN_INTERFACE: socketcan
+      CAN_INTERFACE: ${CAN_INTERFACE:-socketcan}
       CAN_CHANNEL: ${CAN_CHANNEL:-can0}
       DOMPI__BASE_BRIDGE__STATE_FILE: /var/lib/dompi/odom.json
     volumes:

@@ -1,13 +1,14 @@
 """Who may do what on the bus: each subject's rights, and the Zenoh router's access control
 built from them.
 
-One table (:data:`ROLES`) says what each service does — the topics it puts, the topics it
-subscribes to, the liveliness tokens it watches — and :func:`router_acl` turns it into the
-``access_control`` section of a router's config, with ``default_permission: deny``. Subjects are
-matched by their certificate's common name (``dompi.certs``): ``<service>.<robot>`` may touch
-only ``dompi/<robot>/**``; ``viz`` and ``operator`` are site-wide. Each service also declares its
-own liveliness token (``health/<service>``) and answers its stats queryable (``stats/<service>``)
-— and nobody else may declare those, so no one can stand in for the planner towards the bridge.
+One table (:data:`ROLES`, from the stack's description ``config/stack.yaml``) says what each
+service does — the topics it puts, the topics it subscribes to, the liveliness tokens it
+watches — and :func:`router_acl` turns it into the ``access_control`` section of a router's
+config, with ``default_permission: deny``. Subjects are matched by their certificate's common
+name (``dompi.certs``): ``<service>.<robot>`` may touch only ``dompi/<robot>/**``; ``viz`` and
+``operator`` are site-wide. Each service also declares its own liveliness token
+(``health/<service>``) and answers its stats queryable (``stats/<service>``) — and nobody else
+may declare those, so no one can stand in for the planner towards the bridge.
 
 A router that meshes with another router (the operator's, over TLS) sees that router's clients
 as the router itself: the peer router's subject gets the union of the rights of the subjects
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from . import keys
+from . import keys, stack
 
 
 @dataclass(frozen=True)
@@ -32,21 +33,19 @@ class Role:
     site_wide: bool = False             # on every robot of the site, not one
 
 
-ROLES: dict[str, Role] = {
-    "lidar": Role(puts=("scan",)),
-    "tracker": Role(puts=("tracks",), subscribes=("scan", "odom")),
-    "planner": Role(puts=("cmd_vel", "plan", "local_plan"),
-                    subscribes=("odom", "scan", "tracks", "goal"),
-                    watches=("*",)),            # planner.service.hold_without names any of them
-    "base_bridge": Role(puts=("odom", "base/state", "safety"),
-                        subscribes=("cmd_vel", "scan", "tracks"), watches=("planner",)),
-    "sim": Role(puts=("sim/truth",), subscribes=("goal",)),
-    # The operator's tools (dompi goal, nodes, stats, echo) and `dompi up`'s monitor.
-    "operator": Role(puts=("goal",), subscribes=("**",), watches=("*",), queries_stats=True,
-                     site_wide=True),
-    # The Rerun view: it only watches.
-    "viz": Role(subscribes=("**",), site_wide=True),
-}
+def _roles() -> dict[str, Role]:
+    """The services' rights from the stack's description, and the operator's tools."""
+    roles = {s.name: Role(puts=s.puts, subscribes=s.subscribes, watches=s.watches, site_wide=s.site_wide)
+             for s in stack.load().services.values()}
+    # The operator's tools (dompi goal, nodes, stats, echo) and `dompi up`'s monitor: not a
+    # process of the stack, a subject of the site.
+    roles["operator"] = Role(puts=("goal",), subscribes=("**",), watches=("*",), queries_stats=True,
+                             site_wide=True)
+    return roles
+
+
+ROLES: dict[str, Role] = _roles()
+
 
 @dataclass
 class _Rules:

@@ -27,13 +27,15 @@ from cryptography.hazmat.primitives import hashes, serialization
 from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
-from . import keys
+from . import keys, stack
 from .errors import UserError
 
-# The services that run on a robot, each with its own certificate ``<service>.<robot>``.
-ROBOT_SERVICES = ("router", "sim", "lidar", "tracker", "planner", "base_bridge")
+# The router and the services that run on a robot (config/stack.yaml), each with its own
+# certificate ``<service>.<robot>``.
+ROBOT_SERVICES = ("router", *(s.name for s in stack.load().services.values() if not s.site_wide))
 # Site-wide subjects: they watch or command any robot.
-SITE_SUBJECTS = ("viz", "operator", "router.operator")
+SITE_SUBJECTS = (*(s.name for s in stack.load().services.values() if s.site_wide), "operator",
+                 "router.operator")
 CA_NAME = "ca"
 
 
