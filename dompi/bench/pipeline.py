@@ -9,7 +9,6 @@ sent at once when the scan changes the command), and reports it in its stats. Wr
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import time
@@ -19,7 +18,7 @@ import numpy as np
 
 from ..launch.children import say
 from ..launch.monitor import Monitor
-from ..launch.up import Stack
+from ..launch.up import Stack, UpOptions
 from ..msgs import CmdVel, LocalPlan, Scan, Tracks
 from ..node import Node
 from ..planning import Status
@@ -43,9 +42,7 @@ def _bridge_stage(stats: dict) -> dict:
 
 
 def run(args) -> int:
-    ns = argparse.Namespace(robot=None, run_dir=None, port=0, hardware=False, sim=True,
-                            scenario=args.scenario, seed=args.seed, rerun=None, rerun_spawn=False, quiet=True)
-    stack = Stack(ns)
+    stack = Stack(UpOptions(port=0, scenario=args.scenario, seed=args.seed, quiet=True))
     stack.start()
     node = Node("bench_pipeline", stack.cfg, robot=stack.robot, router=stack.endpoint)
     monitor = Monitor(node, stack.services, (stack.cfg.footprint.length_m, stack.cfg.footprint.width_m))

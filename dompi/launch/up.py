@@ -20,8 +20,10 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass, fields
 from pathlib import Path
 
+from .. import stack as stack_description
 from ..config import load
 from ..errors import UserError
 from ..node import Node
@@ -33,8 +35,46 @@ from .monitor import Monitor
 # The planner stops on its odometry; the ground truth may be off by the odometry's drift.
 
 HARDWARE_GOAL_TIMEOUT_S = 120.0   # a --goal without a scenario: give up after 3 × this + 60 s
-SERVICE_ORDER = ("sim", "lidar", "tracker", "planner", "base_bridge", "viz")
-STOP_ORDER = ("planner", "tracker", "lidar", "viz", "base_bridge", "sim")   # commands stop first
+
+
+@dataclass(frozen=True)
+class UpOptions:
+    """What `dompi up` was asked for: its command line, checked, as one typed value (the
+    pipeline bench and tests build it directly)."""
+
+    hardware: bool = False              # the robot's devices; else the simulator stands in
+    scenario: str | None = None         # sim: a name or a file (default sim.service.scenario)
+    seed: int | None = None
+    run: int | None = None
+    rerun: str | None = None            # record to this .rrd
+    rerun_spawn: bool = False           # show in a viewer
+    goal: tuple[float, ...] | None = None   # X Y [THETA] in odom, instead of the scenario's
+    tolerance: float = 0.25             # of --goal, m
+    until_goal: bool = False
+    timeout: float | None = None        # s; default: the scenario's limit × 3 + 60
+    port: int | None = None             # router port; 0: a free one; None: zenoh.router's
+    secure: bool = False
+    certs: str | None = None            # with secure: a `dompi certs` directory
+    robot: str | None = None
+    run_dir: str | None = None
+    json: str | None = None             # the outcome here too
+    quiet: bool = False                 # do not echo the services' logs
+
+    def __post_init__(self):
+        if self.goal is not None and len(self.goal) not in (2, 3):
+            raise UserError("--goal takes X Y or X Y THETA (metres, radians, in odom)")
+        if self.certs and not self.secure:
+            raise UserError("--certs is for the secure profile: give --secure too")
+
+    @classmethod
+    def from_args(cls, args) -> "UpOptions":
+        """From `dompi up`'s parsed command line (every option of the parser is a field)."""
+        if getattr(args, "hardware", False) and getattr(args, "sim", False):
+            raise UserError("choose --sim or --hardware, not both")
+        given = {f.name: getattr(args, f.name) for f in fields(cls)}
+        if given.get("goal") is not None:
+            given["goal"] = tuple(float(v) for v in given["goal"])
+        return cls(**given)
 
 
 def _py(*args: str) -> list[str]:
@@ -42,18 +82,19 @@ def _py(*args: str) -> list[str]:
 
 
 class Stack:
-    def __init__(self, args):
-        self.args = args
+    def __init__(self, opts: UpOptions):
+        self.opts = opts
+        self.spec = stack_description.load()
         self.cfg = load()
-        self.robot = args.robot or self.cfg.robot
-        self.run_dir = Path(args.run_dir or tempfile.mkdtemp(prefix="dompi-up-"))
+        self.robot = opts.robot or self.cfg.robot
+        self.run_dir = Path(opts.run_dir or tempfile.mkdtemp(prefix="dompi-up-"))
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.log_dir = self.run_dir / "logs"
-        port = args.port if args.port is not None else int(self.cfg.zenoh.router.rsplit(":", 1)[1])
+        port = opts.port if opts.port is not None else int(self.cfg.zenoh.router.rsplit(":", 1)[1])
         self.router_port = port or free_port()
         self.certs = None
-        if getattr(args, "secure", False):
-            self.certs = self._certs(args.certs)
+        if opts.secure:
+            self.certs = self._certs(opts.certs)
             self.endpoint = f"tls/localhost:{self.router_port}"
         else:
             self.endpoint = f"tcp/127.0.0.1:{self.router_port}"
@@ -91,44 +132,40 @@ class Stack:
         return env
 
     def _add(self, name: str, argv: list[str], **env) -> None:
-        self.children[name] = Child(name, argv, self._env(**env), self.log_dir, echo=not self.args.quiet)
+        self.children[name] = Child(name, argv, self._env(**env), self.log_dir, echo=not self.opts.quiet)
 
     def _build(self) -> None:
-        a = self.args
+        """The router, then the profile's services from the stack's description
+        (config/stack.yaml), each with the environment the description gives it here."""
+        o = self.opts
         secure = ["--certs", str(self.certs), "--robot", self.robot] if self.certs else []
         self._add("router", _py("-m", "dompi", "router", "--listen", self.endpoint, *secure))
-        if a.hardware:
-            for name, module in (("lidar", "services.lidar"), ("tracker", "services.tracker"),
-                                 ("planner", "services.planner"), ("base_bridge", "services.base_bridge")):
-                self._add(name, _py("-m", module))
-        else:
-            chassis, lidar = free_port(), free_port()
-            # the episode (scenario, seed, run) is the sim's to draw: it says which on
-            # --check-config (check_configs), and the goal and time limit come from there
-            chosen = [*(["--scenario", a.scenario] if a.scenario else []),
-                      *(["--seed", str(a.seed)] if a.seed is not None else []),
-                      *(["--run", str(a.run)] if getattr(a, "run", None) is not None else [])]
-            self._add("sim", _py("-m", "sim", *chosen), DOMPI__SIM__SERVICE__CHASSIS=f"tcp:127.0.0.1:{chassis}",
-                      DOMPI__SIM__SERVICE__LIDAR=f"tcp:127.0.0.1:{lidar}")
-            self._add("lidar", _py("-m", "services.lidar"), LIDAR_PORT=f"socket://127.0.0.1:{lidar}")
-            self._add("tracker", _py("-m", "services.tracker"))
-            self._add("planner", _py("-m", "services.planner"))
-            self._add("base_bridge", _py("-m", "services.base_bridge"), CAN_INTERFACE="slcan",
-                      CAN_CHANNEL=f"socket://127.0.0.1:{chassis}",
-                      DOMPI__BASE_BRIDGE__STATE_FILE=str(self.run_dir / "odom.json"))
-        goal = getattr(a, "goal", None)
-        if goal:
-            theta = goal[2] if len(goal) > 2 else None
-            self.goal = (float(goal[0]), float(goal[1]), theta, a.tolerance)
-            if a.hardware:                   # no scenario to take a time limit from
+        profile = "hardware" if o.hardware else "sim"
+        values = {"state_dir": str(self.run_dir)}
+        if profile == "sim":
+            values.update(chassis_port=free_port(), lidar_port=free_port())
+        # the episode (scenario, seed, run) is the sim's to draw: it says which on
+        # --check-config (check_configs), and the goal and time limit come from there
+        extra = {"sim": [*(["--scenario", o.scenario] if o.scenario else []),
+                         *(["--seed", str(o.seed)] if o.seed is not None else []),
+                         *(["--run", str(o.run)] if o.run is not None else [])]}
+        wanted = {s.name for s in self.spec.in_profile(profile)}
+        if o.rerun or o.rerun_spawn:       # the view runs when asked for
+            wanted.add("viz")
+            extra["viz"] = ["--spawn"] if o.rerun_spawn else ["--save", str(Path(o.rerun).resolve())]
+        for service in self.spec.services.values():
+            if service.name in wanted:
+                self._add(service.name, _py("-m", service.module, *extra.get(service.name, [])),
+                          **service.environment(profile, **values))
+        if o.goal:
+            theta = o.goal[2] if len(o.goal) > 2 else None
+            self.goal = (float(o.goal[0]), float(o.goal[1]), theta, o.tolerance)
+            if o.hardware:                   # no scenario to take a time limit from
                 self.timeout_s = HARDWARE_GOAL_TIMEOUT_S
-        if a.rerun or a.rerun_spawn:
-            viz = ["--spawn"] if a.rerun_spawn else ["--save", str(Path(a.rerun).resolve())]
-            self._add("viz", _py("-m", "services.viz", *viz))
 
     @property
     def services(self) -> list[str]:
-        return [n for n in SERVICE_ORDER if n in self.children]
+        return [n for n in self.spec.services if n in self.children]
 
     def write_state(self) -> None:
         state = {"router": self.endpoint, "robot": self.robot, "run_dir": str(self.run_dir),
@@ -166,7 +203,7 @@ class Stack:
                     raise UserError(f"the router could not listen on {self.endpoint} "
                                     f"(see {self.log_dir / 'router.log'}); is another one running? try --port 0")
                 time.sleep(0.05)
-        if not self.args.hardware:
+        if not self.opts.hardware:
             # a run directory used again: the last run's checkpoint has the robot where that run
             # left it, but a new simulated world starts it at the scenario's start (the file is
             # for a bridge restarted during this run)
@@ -209,7 +246,7 @@ class Stack:
             raise UserError(f"the sim's configuration check said no episode: {out.strip()[-200:]!r}") from None
         self.scenario_name = ep["scenario"]
         self.timeout_s = ep["timeout_s"]
-        if not getattr(self.args, "goal", None):
+        if not self.opts.goal:
             x, y, theta = ep["goal"]
             self.goal = (x, y, theta, ep["goal_tolerance_m"])
 
@@ -225,7 +262,7 @@ class Stack:
             self.write_state()
 
     def stop(self) -> None:
-        for name in STOP_ORDER:
+        for name in self.spec.stop_order:
             if name in self.children:
                 self.children[name].stop()
         self.children["router"].stop()
@@ -255,12 +292,10 @@ def _save_trail(path: Path, seen) -> None:
 
 
 def run(args) -> int:
-    if args.hardware and args.sim:
-        raise UserError("choose --sim or --hardware, not both")
-    if getattr(args, "goal", None) is not None and len(args.goal) not in (2, 3):
-        raise UserError("--goal takes X Y or X Y THETA (metres, radians, in odom)")
-    if getattr(args, "certs", None) and not getattr(args, "secure", False):
-        raise UserError("--certs is for the secure profile: give --secure too")
+    return up(UpOptions.from_args(args))
+
+
+def up(args: UpOptions) -> int:
     stack = Stack(args)
     say(f"{'up':<11}| run directory {stack.run_dir} (logs, up.json, outcome.json); router {stack.endpoint}")
     stop = {"flag": False}
@@ -291,7 +326,7 @@ def run(args) -> int:
     # a viewer open (--rerun-spawn) runs until Ctrl-C unless told to stop at the goal or a time
     watching = args.rerun_spawn and not args.until_goal
     timeout = args.timeout if args.timeout else (stack.timeout_s * 3 + 60 if stack.goal and not watching else None)
-    goals = Goals(stack.goal, "--goal" if getattr(args, "goal", None) else "scenario")
+    goals = Goals(stack.goal, "--goal" if args.goal else "scenario")
     next_status = t0
     tty = sys.stdout.isatty()
     reason = "stopped"

@@ -2,20 +2,42 @@
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import math
 import os
 
+import pytest
+
 from dompi.cli.main import build_parser
-from dompi.launch.up import HARDWARE_GOAL_TIMEOUT_S, Stack
+from dompi.errors import UserError
+from dompi.launch.up import HARDWARE_GOAL_TIMEOUT_S, Stack, UpOptions
 
 
-def args(**kw) -> argparse.Namespace:
+def args(**kw) -> UpOptions:
     """`dompi up`'s options as its own parser gives them (every default), then ``kw``."""
     ns = build_parser().parse_args(["up", "--port", "0", "--quiet", "--scenario", "crossing_walk",
                                     "--seed", "0"])
-    vars(ns).update(kw)
-    return ns
+    return dataclasses.replace(UpOptions.from_args(ns), **kw)
+
+
+def test_up_options_are_exactly_the_command_lines_options():
+    """A field read but never parsed (the old `--tolerance`), or an option parsed and never
+    read, fails here: the dataclass and the parser name the same things."""
+    ns = build_parser().parse_args(["up"])
+    parsed = set(vars(ns)) - {"func", "command", "sim"}      # --sim is the default, not a field
+    assert parsed == {f.name for f in dataclasses.fields(UpOptions)}
+    opts = UpOptions.from_args(build_parser().parse_args(["up", "--goal", "1", "2", "--tolerance", "0.5"]))
+    assert opts.goal == (1.0, 2.0) and opts.tolerance == 0.5 and not opts.hardware
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["up", "--goal", "1"], "--goal takes X Y or X Y THETA"),
+    (["up", "--goal", "1", "2", "3", "4"], "--goal takes X Y or X Y THETA"),
+    (["up", "--certs", "/tmp/x"], "--certs is for the secure profile"),
+])
+def test_up_options_refuse_what_cannot_run(argv, says):
+    with pytest.raises(UserError, match=says):
+        UpOptions.from_args(build_parser().parse_args(argv))
 
 
 def test_sim_stack_points_the_services_at_the_simulated_devices(tmp_path):
@@ -38,7 +60,7 @@ def test_sim_stack_points_the_services_at_the_simulated_devices(tmp_path):
 
 
 def test_hardware_stack_runs_the_services_on_the_configured_devices(tmp_path):
-    s = Stack(args(run_dir=str(tmp_path), hardware=True, sim=False))
+    s = Stack(args(run_dir=str(tmp_path), hardware=True))
     assert list(s.children) == ["router", "lidar", "tracker", "planner", "base_bridge"]
     for c in s.children.values():                 # nothing points them anywhere but the config
         for key in ("CAN_INTERFACE", "CAN_CHANNEL", "LIDAR_PORT"):
@@ -48,7 +70,7 @@ def test_hardware_stack_runs_the_services_on_the_configured_devices(tmp_path):
 
 
 def test_a_goal_on_the_command_line_replaces_the_scenarios(tmp_path):
-    s = Stack(args(run_dir=str(tmp_path), hardware=True, sim=False, goal=[4.0, -1.0]))
+    s = Stack(args(run_dir=str(tmp_path), hardware=True, goal=[4.0, -1.0]))
     assert s.goal == (4.0, -1.0, None, 0.25)
     assert s.timeout_s == HARDWARE_GOAL_TIMEOUT_S == 120.0    # not 0 (a 60 s limit)
     s = Stack(args(run_dir=str(tmp_path), goal=[3.0, 0.0, 1.5], tolerance=0.4))
