@@ -24,6 +24,7 @@ from ..scenario import load as load_scenario
 from ..config import SimConfig, load_config
 from .episode import run_episode, stream
 from .registry import make_planner, make_tracks
+from .result import EpisodeResult
 
 
 @functools.lru_cache(maxsize=64)
@@ -54,7 +55,7 @@ def _safety_params():
     return load().section("safety", SafetyParams)
 
 
-def run_one(task: tuple) -> dict:
+def run_one(task: tuple) -> EpisodeResult:
     """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory, safety)."""
     scenario_name, planner_name, run, seed, tracks, keep, safety = task
     episode = scenario_episode(scenario_name, seed, run)
@@ -66,35 +67,21 @@ def run_one(task: tuple) -> dict:
     except Exception as exc:  # one planner crash must not lose the batch: it is a result
         import traceback
 
-        return _error_record(scenario_name, planner_name, run, seed, tracks, exc,
-                             traceback.format_exc(), safety)
+        return EpisodeResult.failed(scenario_name, planner_name, run, seed, tracks, safety, exc,
+                                    traceback.format_exc())
     finally:
         if planner is not None and hasattr(planner, "close"):
             planner.close()
-    result.update(planner=planner_name, run=run, tracks=tracks, safety_layer=safety,
-                  source=scenario_name, meta=episode.meta)
+    result.planner, result.run, result.tracks, result.safety_layer = planner_name, run, tracks, safety
+    result.source, result.meta = scenario_name, episode.meta
     if not keep:
-        result["trajectory"] = result["pedestrian_tracks"] = None
+        result.trajectory = result.pedestrian_tracks = None
     return result
-
-
-def _error_record(scenario, planner, run, seed, tracks, exc, trace, safety) -> dict:
-    return {"scenario": scenario, "planner": planner, "run": run, "seed": seed, "tracks": tracks,
-            "safety_layer": safety, "source": scenario, "meta": {},
-            "outcome": "error", "error": f"{type(exc).__name__}: {exc}", "traceback": trace,
-            "success": False, "collision": False, "collided_with": None, "time_to_goal_s": None,
-            "collision_kind": None, "contact_speed_mps": None, "safety": None,
-            "sim_time_s": 0.0, "steps": 0, "path_length_m": 0.0, "ate_m": None,
-            "min_ped_gap_m": None, "min_ped_center_m": None, "min_static_clearance_m": None,
-            "first_sight_s": None, "response_time_s": None, "trajectory": None, "frozen_s": 0.0,
-            "pedestrian_tracks": None, "planner_step_ms": np.zeros(0, np.float32),
-            "timing": {"planner_ms_mean": 0.0, "planner_ms_p99": 0.0, "wall_s": 0.0,
-                       "harness_fraction": None}}
 
 
 def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
               tracks: str = "truth", progress: bool = True, safety: bool = False,
-              keep_all: bool = False) -> list[dict]:
+              keep_all: bool = False) -> list[EpisodeResult]:
     """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots), or
     for every run with ``keep_all``. ``safety`` puts the safety layer (config ``safety``)
     between each planner and the robot."""
@@ -108,7 +95,7 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
     make_tracks(tracks)
     tasks = [(s, p, r, seed, tracks, keep_all or r == 0, safety)
              for s in scenarios for p in planners for r in range(runs)]
-    results: dict[tuple, dict] = {}
+    results: dict[tuple, EpisodeResult] = {}
     bar = _progress(len(tasks), progress)
     if workers <= 1:
         for t in tasks:
@@ -126,9 +113,9 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
     bar.close()
     ordered = [results[t[:3]] for t in tasks]
     for e in ordered:
-        if e["outcome"] == "error":
-            print(f"ERROR in {e['scenario']} / {e['planner']} run {e['run']}: {e['error']}\n"
-                  f"{e['traceback']}", file=sys.stderr)
+        if e.outcome == "error":
+            print(f"ERROR in {e.scenario} / {e.planner} run {e.run}: {e.error}\n"
+                  f"{e.traceback}", file=sys.stderr)
     return ordered
 
 
@@ -151,44 +138,44 @@ def _mean(values) -> float | None:
     return float(np.mean(values)) if values else None
 
 
-def aggregate(episodes: list[dict]) -> list[dict]:
+def aggregate(episodes: list[EpisodeResult]) -> list[dict]:
     """One row per (scenario, planner): rates in %, means over episodes, pooled step times."""
-    groups: dict[tuple, list[dict]] = {}
+    groups: dict[tuple, list[EpisodeResult]] = {}
     for e in episodes:
-        groups.setdefault((e["scenario"], e["planner"]), []).append(e)
+        groups.setdefault((e.scenario, e.planner), []).append(e)
     rows = []
     for (scenario, planner), eps in groups.items():
-        steps = np.concatenate([e["planner_step_ms"] for e in eps]) if eps else np.zeros(0)
-        gaps = [e["min_ped_gap_m"] for e in eps if e["min_ped_gap_m"] is not None]
-        responses = [e["response_time_s"] for e in eps if e["response_time_s"] is not None]
+        steps = np.concatenate([e.planner_step_ms for e in eps]) if eps else np.zeros(0)
+        gaps = [e.min_ped_gap_m for e in eps if e.min_ped_gap_m is not None]
+        responses = [e.response_time_s for e in eps if e.response_time_s is not None]
         rows.append({
             "scenario": scenario,
             "planner": planner,
             "runs": len(eps),
-            "success_pct": 100.0 * sum(e["success"] for e in eps) / len(eps),
-            "collision_pct": 100.0 * sum(e["collision"] for e in eps) / len(eps),
-            "active_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "active"),
-            "passive_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "passive"),
-            "static_collision_pct": _pct(eps, lambda e: e.get("collision_kind") == "static"),
+            "success_pct": 100.0 * sum(e.success for e in eps) / len(eps),
+            "collision_pct": 100.0 * sum(e.collision for e in eps) / len(eps),
+            "active_collision_pct": _pct(eps, lambda e: e.collision_kind == "active"),
+            "passive_collision_pct": _pct(eps, lambda e: e.collision_kind == "passive"),
+            "static_collision_pct": _pct(eps, lambda e: e.collision_kind == "static"),
             "safety_limited_pct": _safety_share(eps, SAFETY_LIMITING),
             "safety_slowdown_pct": _safety_share(eps, ("slowdown",)),
-            "safety_interventions_mean": _mean((e.get("safety") or {}).get("interventions")
-                                               for e in eps if e.get("safety")),
-            "ate_m": _mean(e["ate_m"] for e in eps),
-            "time_to_goal_s": _mean(e["time_to_goal_s"] for e in eps),
-            "path_length_m": _mean(e["path_length_m"] for e in eps),
+            "safety_interventions_mean": _mean((e.safety or {}).get("interventions")
+                                               for e in eps if e.safety),
+            "ate_m": _mean(e.ate_m for e in eps),
+            "time_to_goal_s": _mean(e.time_to_goal_s for e in eps),
+            "path_length_m": _mean(e.path_length_m for e in eps),
             "min_ped_gap_m_mean": _mean(gaps),
             "min_ped_gap_m_worst": float(min(gaps)) if gaps else None,
-            "min_ped_center_m_mean": _mean(e["min_ped_center_m"] for e in eps),
-            "min_static_clearance_m_mean": _mean(e["min_static_clearance_m"] for e in eps),
+            "min_ped_center_m_mean": _mean(e.min_ped_center_m for e in eps),
+            "min_static_clearance_m_mean": _mean(e.min_static_clearance_m for e in eps),
             "response_time_s_mean": _mean(responses),
             "response_time_s_max": float(max(responses)) if responses else None,
             "responses": len(responses),
-            "errors": sum(e["outcome"] == "error" for e in eps),
+            "errors": sum(e.outcome == "error" for e in eps),
             "timing": {
                 "planner_ms_mean": float(steps.mean()) if steps.size else None,
                 "planner_ms_p99": float(np.percentile(steps, 99)) if steps.size else None,
-                "harness_fraction_mean": _mean(e["timing"]["harness_fraction"] for e in eps),
+                "harness_fraction_mean": _mean(e.timing.harness_fraction for e in eps),
             },
         })
     return rows
@@ -200,11 +187,11 @@ def _pct(eps, pred) -> float:
 
 def _safety_share(eps, actions) -> float | None:
     """Share of control steps (pooled) in which the safety layer took one of ``actions``."""
-    with_layer = [e for e in eps if e.get("safety")]
+    with_layer = [e for e in eps if e.safety]
     if not with_layer:
         return None
-    total = sum(e["steps"] for e in with_layer)
-    hit = sum(e["steps"] * sum(e["safety"]["pct"].get(a, 0.0) for a in actions) / 100.0 for e in with_layer)
+    total = sum(e.steps for e in with_layer)
+    hit = sum(e.steps * sum(e.safety["pct"].get(a, 0.0) for a in actions) / 100.0 for e in with_layer)
     return 100.0 * hit / max(total, 1)
 
 
@@ -237,10 +224,12 @@ def format_table(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
-def to_json(episodes: list[dict], rows: list[dict], args: dict) -> str:
+PER_STEP = frozenset({"trajectory", "pedestrian_tracks", "planner_step_ms"})
+
+
+def to_json(episodes: list[EpisodeResult], rows: list[dict], args: dict) -> str:
     """Aggregate and every episode; per-step arrays are left out (trajectories go to the plot)."""
-    skip = {"trajectory", "pedestrian_tracks", "planner_step_ms"}
-    clean = [{k: v for k, v in e.items() if k not in skip} for e in episodes]
+    clean = [e.to_dict(skip=PER_STEP) for e in episodes]
     doc = {"command": args, "machine": {"cpu_count": os.cpu_count()},
            "aggregate": rows, "episodes": clean}
     return json.dumps(doc, indent=1, sort_keys=True)
@@ -264,6 +253,6 @@ def run(args) -> int:
     if args.plot:
         plot_figure(rows, args.plot)
         traj = str(Path(args.plot).with_name(Path(args.plot).stem + "_trajectories.png"))
-        plot_trajectories([e for e in episodes if e["run"] == 0], traj)
+        plot_trajectories([e.to_dict() for e in episodes if e.run == 0], traj)
         print(f"wrote {args.plot} and {traj}")
     return 0

@@ -66,9 +66,9 @@ def run(args) -> int:
     if args.rerun:
         record_bus(result)
     ep = run_crossing(record=bool(args.rerun))
-    gap = ep["min_ped_gap_m"]
-    response = ep["response_time_s"]
-    print(f"crossing_walk with do_mppi: {ep['outcome']} in {ep['sim_time_s']:.2f} s, "
+    gap = ep.min_ped_gap_m
+    response = ep.response_time_s
+    print(f"crossing_walk with do_mppi: {ep.outcome} in {ep.sim_time_s:.2f} s, "
           f"closest approach {gap:.2f} m edge to edge, "
           + (f"response {response:.2f} s after first sight" if response is not None
              else "no change of course was needed"))
@@ -77,7 +77,7 @@ def run(args) -> int:
 
         rr.disconnect()
         print(f"Rerun recording: {args.rerun} (open with `rerun {args.rerun}`)")
-    ok = lost == 0 and ep["success"]
+    ok = lost == 0 and ep.success
     print("result: " + ("the bus delivered everything and the robot reached B safely" if ok
                         else "something failed (see above)"))
     return 0 if ok else 1

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..encounters import SPLITS, key, names
 from .batch import _mean, _safety_share, run_batch, to_json
+from .result import EpisodeResult
 from dompi.msgs import SAFETY_LIMITING
 
 QUICK_RUNS = 8
@@ -32,19 +33,19 @@ def default_planner() -> str:
     return load().section("planner", PlannerParams).service.variant
 
 
-def severity(e: dict) -> tuple:
+def severity(e: EpisodeResult) -> tuple:
     """Worse first: an active contact, a passive one, a static one, a timeout, then the gap."""
-    kind = e.get("collision_kind")
-    rank = {"active": 0, "passive": 1, "static": 2}.get(kind, 3 if e["outcome"] == "timeout" else 4)
-    gap = e["min_ped_gap_m"] if e["min_ped_gap_m"] is not None else np.inf
+    kind = e.collision_kind
+    rank = {"active": 0, "passive": 1, "static": 2}.get(kind, 3 if e.outcome == "timeout" else 4)
+    gap = e.min_ped_gap_m if e.min_ped_gap_m is not None else np.inf
     return (rank, gap)
 
 
-def aggregate(episodes: list[dict]) -> list[dict]:
+def aggregate(episodes: list[EpisodeResult]) -> list[dict]:
     """One row per family: the issue's metrics (see sim/bench/metrics.py for each definition)."""
-    groups: dict[str, list[dict]] = {}
+    groups: dict[str, list[EpisodeResult]] = {}
     for e in episodes:
-        groups.setdefault(e["scenario"], []).append(e)
+        groups.setdefault(e.scenario, []).append(e)
     rows = []
     for family, eps in groups.items():
         n = len(eps)
@@ -52,23 +53,23 @@ def aggregate(episodes: list[dict]) -> list[dict]:
         def pct(pred):
             return 100.0 * sum(bool(pred(e)) for e in eps) / n
 
-        ratios = [e["time_to_goal_s"] / e["meta"]["free_path_s"] for e in eps
-                  if e["success"] and e.get("meta")]
+        ratios = [e.time_to_goal_s / e.meta["free_path_s"] for e in eps
+                  if e.success and e.meta]
         # a response time only where the person was out of sight at the start (emergence)
-        responses = [e["response_time_s"] for e in eps
-                     if e["response_time_s"] is not None and (e["first_sight_s"] or 0.0) > 0.0]
-        gaps = [e["min_ped_gap_m"] for e in eps if e["min_ped_gap_m"] is not None]
-        steps = np.concatenate([e["planner_step_ms"] for e in eps]) if eps else np.zeros(0)
+        responses = [e.response_time_s for e in eps
+                     if e.response_time_s is not None and (e.first_sight_s or 0.0) > 0.0]
+        gaps = [e.min_ped_gap_m for e in eps if e.min_ped_gap_m is not None]
+        steps = np.concatenate([e.planner_step_ms for e in eps]) if eps else np.zeros(0)
         worst = min(eps, key=severity)
         rows.append({
             "family": family, "runs": n,
-            "success_pct": pct(lambda e: e["success"]),
-            "active_collision_pct": pct(lambda e: e.get("collision_kind") == "active"),
-            "passive_collision_pct": pct(lambda e: e.get("collision_kind") == "passive"),
-            "static_collision_pct": pct(lambda e: e.get("collision_kind") == "static"),
-            "timeout_pct": pct(lambda e: e["outcome"] == "timeout"),
-            "frozen_runs_pct": pct(lambda e: (e.get("frozen_s") or 0.0) > 0.0),
-            "frozen_s_mean": _mean(e.get("frozen_s") for e in eps),
+            "success_pct": pct(lambda e: e.success),
+            "active_collision_pct": pct(lambda e: e.collision_kind == "active"),
+            "passive_collision_pct": pct(lambda e: e.collision_kind == "passive"),
+            "static_collision_pct": pct(lambda e: e.collision_kind == "static"),
+            "timeout_pct": pct(lambda e: e.outcome == "timeout"),
+            "frozen_runs_pct": pct(lambda e: (e.frozen_s or 0.0) > 0.0),
+            "frozen_s_mean": _mean(e.frozen_s for e in eps),
             "time_ratio_mean": _mean(ratios),
             "min_ped_gap_m_mean": _mean(gaps),
             "min_ped_gap_m_worst": float(min(gaps)) if gaps else None,
@@ -76,8 +77,8 @@ def aggregate(episodes: list[dict]) -> list[dict]:
             "response_time_s_max": float(max(responses)) if responses else None,
             "responses": len(responses),
             "safety_limited_pct": _safety_share(eps, SAFETY_LIMITING),
-            "errors": sum(e["outcome"] == "error" for e in eps),
-            "worst_run": worst["run"],
+            "errors": sum(e.outcome == "error" for e in eps),
+            "worst_run": worst.run,
             "timing": {"planner_ms_mean": float(steps.mean()) if steps.size else None,
                        "planner_ms_p99": float(np.percentile(steps, 99)) if steps.size else None},
         })
@@ -107,13 +108,13 @@ def format_table(rows: list[dict], title: str) -> str:
     return "\n".join(out)
 
 
-def plot_worst(episodes: list[dict], rows: list[dict], out_stem: str) -> list[str]:
+def plot_worst(episodes: list[EpisodeResult], rows: list[dict], out_stem: str) -> list[str]:
     """One figure per family: its worst run, the robot's path and every person's."""
     from .plots import plot_trajectories
 
     written = []
     for r in rows:
-        worst = [e for e in episodes if e["scenario"] == r["family"] and e["run"] == r["worst_run"]]
+        worst = [e.to_dict() for e in episodes if e.scenario == r["family"] and e.run == r["worst_run"]]
         safe = r["family"].replace(" ", "_").replace("(", "").replace(")", "")
         path = f"{out_stem}_{safe}.png"
         plot_trajectories(worst, path, title=f"{r['family']}: the worst run ({r['worst_run']})")

@@ -25,6 +25,7 @@ from ..robot import DiffDriveRobot
 from ..scenario import SCENARIO_STREAM, Episode
 from ..world import World
 from . import metrics
+from .result import EpisodeResult, Timing
 
 STREAMS = {"scenario": SCENARIO_STREAM, "lidar": 1, "planner": 2, "pedestrians": 3, "tracker": 4}
 
@@ -126,7 +127,7 @@ def make_safety(params, cfg: SimConfig):
 
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
                 cfg: SimConfig | None = None, record: bool = True, observer=None,
-                safety=None) -> dict:
+                safety=None) -> EpisodeResult:
     """Run one episode to success, collision or timeout; returns its metrics (see metrics.py).
     ``record`` keeps the pedestrians' positions at every step, for plots; ``observer(world,
     scan, tracks, planner, cmd)``, if given, sees every step before the world advances;
@@ -192,11 +193,11 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
     result = rec.finish(outcome, world, first_sight_s, response_s)
     planner_s = np.array(main.planner_s)
     wall = time.perf_counter() - wall0
-    result["timing"] = {
-        "planner_ms_mean": float(planner_s.mean() * 1e3) if planner_s.size else 0.0,
-        "planner_ms_p99": float(np.percentile(planner_s, 99) * 1e3) if planner_s.size else 0.0,
-        "wall_s": wall,
-        "harness_fraction": float((wall - planner_s.sum() - counterfactual_planner_s) / wall) if wall > 0 else 0.0,
-    }
-    result["planner_step_ms"] = (planner_s * 1e3).astype(np.float32)
+    result.timing = Timing(
+        planner_ms_mean=float(planner_s.mean() * 1e3) if planner_s.size else 0.0,
+        planner_ms_p99=float(np.percentile(planner_s, 99) * 1e3) if planner_s.size else 0.0,
+        wall_s=wall,
+        harness_fraction=float((wall - planner_s.sum() - counterfactual_planner_s) / wall) if wall > 0 else 0.0,
+    )
+    result.planner_step_ms = (planner_s * 1e3).astype(np.float32)
     return result

@@ -25,8 +25,9 @@ import numpy as np
 from dompi.msgs import SAFETY_LIMITING
 
 from ..encounters import SPLITS
-from .batch import _fmt, _mean, _safety_share, run_batch, scenario_episode
+from .batch import PER_STEP, _fmt, _mean, _safety_share, run_batch, scenario_episode
 from .encounters import default_planner
+from .result import EpisodeResult
 
 DEFAULT_SCENARIOS = ("static", "same_direction_slow", "crossing_fast", "crossing_walk")
 
@@ -95,14 +96,14 @@ def _live_row(eps: list[dict]) -> dict:
     }
 
 
-def _lockstep_row(eps: list[dict]) -> dict:
-    gaps = [e["min_ped_gap_m"] for e in eps if e["min_ped_gap_m"] is not None]
+def _lockstep_row(eps: list[EpisodeResult]) -> dict:
+    gaps = [e.min_ped_gap_m for e in eps if e.min_ped_gap_m is not None]
     return {
         "runs": len(eps),
-        "success_pct": 100.0 * sum(e["success"] for e in eps) / len(eps),
-        "collision_pct": 100.0 * sum(e["collision"] for e in eps) / len(eps),
-        "time_to_goal_s": _mean(e["time_to_goal_s"] for e in eps),
-        "path_length_m": _mean(e["path_length_m"] for e in eps),
+        "success_pct": 100.0 * sum(e.success for e in eps) / len(eps),
+        "collision_pct": 100.0 * sum(e.collision for e in eps) / len(eps),
+        "time_to_goal_s": _mean(e.time_to_goal_s for e in eps),
+        "path_length_m": _mean(e.path_length_m for e in eps),
         "min_ped_gap_m_worst": float(min(gaps)) if gaps else None,
         "safety_limited_pct": _safety_share(eps, SAFETY_LIMITING),
     }
@@ -127,7 +128,7 @@ def format_table(rows: list[dict], title: str) -> str:
     return "\n".join(out)
 
 
-def plot_live(episodes: list[dict], lockstep: list[dict], path: str) -> None:
+def plot_live(episodes: list[dict], lockstep: list[EpisodeResult], path: str) -> None:
     """Run 0 of every scenario: the live robot's ground-truth path beside the lockstep one."""
     from .plots import plot_trajectories
 
@@ -136,8 +137,8 @@ def plot_live(episodes: list[dict], lockstep: list[dict], path: str) -> None:
         if e["run"] == 0 and e["trajectory"] is not None:
             both.append(dict(e, planner="live"))
     for e in lockstep:
-        if e["run"] == 0 and e["trajectory"] is not None:
-            both.append(dict(e, planner="lockstep", pedestrian_tracks=None))
+        if e.run == 0 and e.trajectory is not None:
+            both.append(dict(e.to_dict(), planner="lockstep", pedestrian_tracks=None))
     if both:
         plot_trajectories(both, path, title=None)
 
@@ -172,7 +173,7 @@ def run(args) -> int:
     rows = []
     for s in scenarios:
         live = [e for e in episodes if e["source"] == s]
-        lab = [e for e in lockstep if e["source"] == s]
+        lab = [e for e in lockstep if e.source == s]
         rows.append({"scenario": live[0]["scenario"], "source": s, "live": _live_row(live),
                      "lockstep": _lockstep_row(lab) if lab else None, "lockstep_tracks": args.lockstep})
     title = (f"{planner}, live stack (no map, tracker in the loop) and lockstep, {args.split} split "
@@ -180,12 +181,11 @@ def run(args) -> int:
     table = format_table(rows, title)
     print(table)
     out.with_suffix(".md").write_text(table + "\n")
-    skip = {"trajectory", "pedestrian_tracks", "planner_step_ms"}
     doc = {"command": {"scenario": scenarios, "runs": args.runs, "split": args.split, "seed": seed,
                        "planner": planner, "lockstep": args.lockstep},
            "machine": {"cpu_count": os.cpu_count()}, "aggregate": rows,
-           "live": [{k: v for k, v in e.items() if k not in skip} for e in episodes],
-           "lockstep": [{k: v for k, v in e.items() if k not in skip} for e in lockstep]}
+           "live": [{k: v for k, v in e.items() if k not in PER_STEP} for e in episodes],
+           "lockstep": [e.to_dict(skip=PER_STEP) for e in lockstep]}
     out.with_suffix(".json").write_text(json.dumps(doc, indent=1, sort_keys=True, default=str))
     if not args.no_plot:
         plot_live(episodes, lockstep, str(out) + "_run0.png")

@@ -35,6 +35,7 @@ import numpy as np
 
 from ..scenario import Episode
 from .passage import PassageCheck
+from .result import EpisodeResult
 
 STILL_MPS, STILL_RPS = 0.05, 0.1   # slower than this the robot stands
 FROZEN_AFTER_S = 2.0               # a stop longer than this may be freezing
@@ -111,36 +112,36 @@ class Recorder:
             self.min_center = min(self.min_center, float(centers.min()))
         self.min_static = min(self.min_static, world.static_clearance)
 
-    def finish(self, outcome: str, world, first_sight_s, response_s) -> dict:
+    def finish(self, outcome: str, world, first_sight_s, response_s) -> EpisodeResult:
         s = np.array(self.states)
         xy = s[:, 1:3]
         final = np.array([world.robot.x, world.robot.y])
         travelled = np.vstack([xy, final])
         has_peds = len(world.crowd) > 0
-        return {
-            "scenario": self.episode.name,
-            "seed": self.episode.seed,
-            "outcome": outcome,
-            "success": outcome == "success",
-            "collision": outcome == "collision",
-            "collided_with": world.collided_with or None,
-            "collision_kind": collision_kind(world) if outcome == "collision" else None,
-            "contact_speed_mps": world.contact_speed if outcome == "collision" else None,
-            "safety": self._safety_summary(len(s)),
-            "frozen_s": round(self.frozen_s, 3),
-            "time_to_goal_s": round(world.t, 6) if outcome == "success" else None,
-            "sim_time_s": round(world.t, 6),
-            "steps": len(s),
-            "path_length_m": float(np.hypot(*np.diff(travelled, axis=0).T).sum()),
-            "ate_m": float(polyline_distance(xy, self.episode.route[:, :2]).mean()),
-            "min_ped_gap_m": float(self.min_gap) if has_peds else None,
-            "min_ped_center_m": float(self.min_center) if has_peds else None,
-            "min_static_clearance_m": float(self.min_static) if np.isfinite(self.min_static) else None,
-            "first_sight_s": None if first_sight_s is None else round(first_sight_s, 6),
-            "response_time_s": None if response_s is None else round(response_s, 6),
-            "trajectory": s,
-            "pedestrian_tracks": np.array(self.peds) if self.peds else None,
-        }
+        return EpisodeResult(
+            scenario=self.episode.name,
+            seed=self.episode.seed,
+            outcome=outcome,
+            success=outcome == "success",
+            collision=outcome == "collision",
+            collided_with=world.collided_with or None,
+            collision_kind=collision_kind(world) if outcome == "collision" else None,
+            contact_speed_mps=world.contact_speed if outcome == "collision" else None,
+            safety=self._safety_summary(len(s)),
+            frozen_s=round(self.frozen_s, 3),
+            time_to_goal_s=round(world.t, 6) if outcome == "success" else None,
+            sim_time_s=round(world.t, 6),
+            steps=len(s),
+            path_length_m=float(np.hypot(*np.diff(travelled, axis=0).T).sum()),
+            ate_m=float(polyline_distance(xy, self.episode.route[:, :2]).mean()),
+            min_ped_gap_m=float(self.min_gap) if has_peds else None,
+            min_ped_center_m=float(self.min_center) if has_peds else None,
+            min_static_clearance_m=float(self.min_static) if np.isfinite(self.min_static) else None,
+            first_sight_s=None if first_sight_s is None else round(first_sight_s, 6),
+            response_time_s=None if response_s is None else round(response_s, 6),
+            trajectory=s,
+            pedestrian_tracks=np.array(self.peds) if self.peds else None,
+        )
 
     def _safety_summary(self, steps: int) -> dict | None:
         if not self.safety:

@@ -74,9 +74,9 @@ def time_harness(planner_ms: float = 2.5, runs: int = 3) -> dict:
     for run in range(runs):
         episode = sc.episode(0, stream(0, run, "scenario"))
         result = run_episode(episode, BusyPlanner(planner_ms / 1e3), TruthTracks(), run, 0)
-        fractions.append(result["timing"]["harness_fraction"])
-        walls.append(result["timing"]["wall_s"])
-        steps.append(result["steps"])
+        fractions.append(result.timing.harness_fraction)
+        walls.append(result.timing.wall_s)
+        steps.append(result.steps)
     return {"planner_ms": planner_ms, "episodes": runs, "steps": steps,
             "wall_s": walls, "harness_fraction_mean": float(np.mean(fractions)),
             "harness_fraction_max": float(np.max(fractions))}

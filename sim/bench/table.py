@@ -74,7 +74,7 @@ def run(args) -> int:
         "scenario": scenarios, "planner": planners, "runs": runs, "seed": args.seed,
         "tracks": args.tracks, "minutes": minutes}))
     plot_figure(rows, str(out.with_suffix(".png")))
-    plot_trajectories([e for e in episodes if e["run"] == 0],
+    plot_trajectories([e.to_dict() for e in episodes if e.run == 0],
                       str(out.with_name(out.name + "_trajectories.png")))
     print(md)
     print(f"wrote {out}.md, .json, .png and {out.name}_trajectories.png")

@@ -19,8 +19,8 @@ from sim.bench.registry import TruthTracks
 def test_baseline_reaches_the_goal_on_static(planner):
     ep = scenario.load("static").episode(0, stream(0, 0, "scenario"))
     r = run_episode(ep, planner(), TruthTracks(), 0, 0)
-    assert r["success"], r["outcome"]
-    assert r["min_static_clearance_m"] > 0.05
+    assert r.success, r.outcome
+    assert r.min_static_clearance_m > 0.05
 
 
 def test_dwa_stops_rather_than_drive_into_a_wall():

@@ -35,10 +35,10 @@ def run(data: dict, planner, run_index: int = 0):
 
 def test_free_path_of_10_m_at_close_to_top_speed():
     r = run(FREE, DoMPPI())
-    assert r["success"], r["outcome"]
-    cruise = r["trajectory"][40:-40, 6]  # commanded v after the start, before the goal
+    assert r.success, r.outcome
+    cruise = r.trajectory[40:-40, 6]  # commanded v after the start, before the goal
     assert cruise.mean() >= 0.75, f"cruised at {cruise.mean():.3f} m/s, want close to 0.8"
-    assert r["time_to_goal_s"] <= 14.5
+    assert r.time_to_goal_s <= 14.5
 
 
 def test_do_mppi_yields_to_a_person_crossing_at_1_2_mps_where_mppi_does_worse():
@@ -47,16 +47,16 @@ def test_do_mppi_yields_to_a_person_crossing_at_1_2_mps_where_mppi_does_worse():
     for i in range(4):
         do.append(run(data, DoMPPI(), i))
         std.append(run(data, StandardMPPI(), i))
-    do_hits = sum(r["collision"] for r in do)
-    std_hits = sum(r["collision"] for r in std)
-    summary = [(r["outcome"], round(r["min_ped_gap_m"], 2)) for r in do + std]
+    do_hits = sum(r.collision for r in do)
+    std_hits = sum(r.collision for r in std)
+    summary = [(r.outcome, round(r.min_ped_gap_m, 2)) for r in do + std]
     assert do_hits == 0, f"DO-MPPI collided: {summary}"
     assert std_hits > do_hits, f"standard MPPI should do worse here: {summary}"
-    assert all(r["success"] for r in do), summary
+    assert all(r.success for r in do), summary
     # Where DO-MPPI changed course for the person, it did so within its 1.5 s horizon of them
     # stepping out; an episode where the robot was past before they arrived needs no response.
-    responded = [r["response_time_s"] for r in do if r["response_time_s"] is not None]
-    assert len(responded) >= 2 and max(responded) <= 1.5, [r["response_time_s"] for r in do]
+    responded = [r.response_time_s for r in do if r.response_time_s is not None]
+    assert len(responded) >= 2 and max(responded) <= 1.5, [r.response_time_s for r in do]
 
 
 def observation(**kw) -> Observation:

@@ -46,14 +46,14 @@ def episodes():
 @pytest.mark.parametrize("family", names())
 def test_the_service_planner_never_drives_into_anyone_and_still_arrives(episodes, family):
     runs, eps = episodes
-    mine = [e for e in eps if e["scenario"] == family]
+    mine = [e for e in eps if e.scenario == family]
     for e in mine:
-        assert e["outcome"] != "error", e.get("error")
-        assert e["collision_kind"] != "active", f"{family} run {e['run']}: drove into a person"
+        assert e.outcome != "error", e.error
+        assert e.collision_kind != "active", f"{family} run {e.run}: drove into a person"
     assert len(runs[family]) == RUNS_PER_FAMILY
     for e in mine:
-        if e["run"] in runs[family]:
-            assert e["success"], f"{family} run {e['run']}: {e['outcome']} ({e['collided_with']})"
+        if e.run in runs[family]:
+            assert e.success, f"{family} run {e.run}: {e.outcome} ({e.collided_with})"
 
 
 def test_the_default_planner_is_the_one_the_suite_was_measured_with():

@@ -166,7 +166,7 @@ def test_standard_mppi_without_path_or_map_drives_round_the_box_of_static():
     episode = scenario_episode("static", 0, 0)
     result = run_episode(episode, Mapless(make_planner("mppi")), make_tracks("none"), 0, 0,
                          load_config(), record=False)
-    assert result["outcome"] == "success", (result["outcome"], result["collided_with"])
+    assert result.outcome == "success", (result.outcome, result.collided_with)
 
 
 def test_the_warm_up_leaves_nothing_in_the_memory():

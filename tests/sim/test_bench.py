@@ -44,32 +44,32 @@ def episode(name: str, run: int = 0, seed: int = 0):
 @pytest.mark.parametrize("name", ["crossing_walk", "crossing_fast", "same_direction_slow"])
 def test_a_controller_that_brakes_on_sight_responds_within_one_lidar_period(name):
     r = run_episode(episode(name), BrakeOnSight(), TruthTracks(), 0, 0)
-    assert r["first_sight_s"] is not None, "the pedestrians were never seen"
-    assert r["response_time_s"] is not None
-    assert r["response_time_s"] <= LIDAR_PERIOD_S + 1e-9
+    assert r.first_sight_s is not None, "the pedestrians were never seen"
+    assert r.response_time_s is not None
+    assert r.response_time_s <= LIDAR_PERIOD_S + 1e-9
 
 
 def test_a_late_reaction_is_measured_as_late():
     r = run_episode(episode("crossing_walk"), BrakeOnSight(delay_s=0.5), TruthTracks(), 0, 0)
-    assert math.isclose(r["response_time_s"], 0.5, abs_tol=0.05 + 1e-9), r["response_time_s"]
+    assert math.isclose(r.response_time_s, 0.5, abs_tol=0.05 + 1e-9), r.response_time_s
 
 
 def test_a_planner_that_ignores_people_never_responds_and_collides():
     r = run_episode(episode("crossing_fast"), PurePursuit(), TruthTracks(), 0, 0)
-    assert r["response_time_s"] is None
-    assert r["collision"] and r["collided_with"].startswith("pedestrian")
-    assert r["min_ped_gap_m"] < 0
+    assert r.response_time_s is None
+    assert r.collision and r.collided_with.startswith("pedestrian")
+    assert r.min_ped_gap_m < 0
 
 
 def test_metrics_are_physical_on_a_successful_run():
     r = run_episode(episode("static"), PurePursuit(), TruthTracks(), 0, 0)
-    assert r["success"] and not r["collision"]
-    assert 10.0 / 0.8 < r["time_to_goal_s"] < 20.0
-    assert r["path_length_m"] >= 9.75  # at least start to goal, less the tolerance
-    assert 0.0 <= r["ate_m"] < 0.1
-    assert 0.0 < r["min_static_clearance_m"] < 1.0
-    assert r["min_ped_gap_m"] is None and r["response_time_s"] is None
-    assert 0.0 < r["timing"]["harness_fraction"] <= 1.0
+    assert r.success and not r.collision
+    assert 10.0 / 0.8 < r.time_to_goal_s < 20.0
+    assert r.path_length_m >= 9.75  # at least start to goal, less the tolerance
+    assert 0.0 <= r.ate_m < 0.1
+    assert 0.0 < r.min_static_clearance_m < 1.0
+    assert r.min_ped_gap_m is None and r.response_time_s is None
+    assert 0.0 < r.timing.harness_fraction <= 1.0
 
 
 def strip_timing(doc):
@@ -163,8 +163,8 @@ def test_a_planner_that_crashes_is_an_error_episode_not_a_lost_batch(monkeypatch
 
     monkeypatch.setattr(batch, "make_planner", lambda name: Crashing())
     episodes = run_batch(["static"], ["pure_pursuit"], 2, 0, workers=1, progress=False)
-    assert [e["outcome"] for e in episodes] == ["error", "error"]
-    assert "ZeroDivisionError: planner bug" in episodes[0]["error"]
+    assert [e.outcome for e in episodes] == ["error", "error"]
+    assert "ZeroDivisionError: planner bug" in episodes[0].error
     assert aggregate(episodes)[0]["errors"] == 2
     assert "ERROR in static / pure_pursuit run 0" in capsys.readouterr().err
 

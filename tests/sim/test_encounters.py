@@ -62,7 +62,7 @@ def test_a_robot_that_ignores_people_meets_them_in_the_families_that_cross_its_w
     eps = run_batch([key(f) for f in families], ["pure_pursuit"], 10, EVAL_SEED, workers=1,
                     tracks="none", progress=False)
     for f in families:
-        hits = [e["collision"] for e in eps if e["scenario"] == f]
+        hits = [e.collision for e in eps if e.scenario == f]
         assert sum(hits) >= 8, f"{f}: pure pursuit collided in only {sum(hits)} of 10"
 
 
@@ -70,5 +70,5 @@ def test_an_aisle_emergence_is_hidden_until_the_robot_is_close():
     """The person waits in a cross-aisle behind the shelf end: first sight comes late."""
     eps = run_batch([key("emergence")], ["pure_pursuit"], 6, EVAL_SEED, workers=1,
                     tracks="none", progress=False)
-    late = [e["first_sight_s"] for e in eps if e["first_sight_s"] is not None and e["first_sight_s"] > 1.0]
-    assert len(late) >= 5, [e["first_sight_s"] for e in eps]
+    late = [e.first_sight_s for e in eps if e.first_sight_s is not None and e.first_sight_s > 1.0]
+    assert len(late) >= 5, [e.first_sight_s for e in eps]
