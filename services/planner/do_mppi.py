@@ -19,7 +19,7 @@ from dompi.planning import Command, Observation, Status
 
 from .costmap import LocalCostmap
 from .mppi.critics.dynamic_obstacles import growth, predict
-from .mppi.optimizer import Optimizer
+from .mppi.optimizer import Optimizer, Scene
 from .params import PlannerParams, load_params
 from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line
@@ -190,10 +190,12 @@ class MPPIPlanner:
             window = self.lane.shift(ahead, (x, y), obs.tracks, self.costmap.distance,
                                      self.costmap.origin, self.costmap.res)[:len(window)]
             v_cap = self.lane.pace
-        result = self.optimizer.cycle(
-            (x, y, th), obs.velocity, window, goal, goal_distance,
-            self.costmap.distance, origin, self.costmap.res, obs.footprint, centres, radii,
-            obstacle_growth=grow, obstacle_tau=tau, v_cap=v_cap)
+        result = self.optimizer.cycle(Scene(
+            state=(x, y, th), velocity=obs.velocity, path=window, goal=goal,
+            goal_distance=goal_distance, costmap_distance=self.costmap.distance,
+            costmap_origin=origin, costmap_resolution=self.costmap.res, footprint=obs.footprint,
+            obstacles=centres, obstacle_radii=radii, obstacle_growth=grow, obstacle_tau=tau,
+            v_cap=v_cap))
         result.predictions = centres
         self.last = result
         # "blocked" says why the robot cannot go on; a stop for collision says more, and wins

@@ -21,7 +21,7 @@ from dompi.planning import Footprint
 from services.planner.costmap import LocalCostmap
 from services.planner.do_mppi import load_params
 from services.planner.mppi.critics.dynamic_obstacles import predict
-from services.planner.mppi.optimizer import Optimizer
+from services.planner.mppi.optimizer import Optimizer, Scene
 from services.planner.reference_path import straight_line
 
 
@@ -86,9 +86,11 @@ def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int
                                 costmap.res)[:len(path)]
             v_cap = lane.pace
         t_lane = time.perf_counter()
-        r = opt.cycle(state, velocity, window, goal, 10.0, costmap.distance, costmap.origin,
-                      costmap.res, fp, centres, radii, obstacle_growth=grow, obstacle_tau=tau,
-                      v_cap=v_cap)
+        r = opt.cycle(Scene(state=state, velocity=velocity, path=window, goal=goal,
+                            goal_distance=10.0, costmap_distance=costmap.distance,
+                            costmap_origin=costmap.origin, costmap_resolution=costmap.res,
+                            footprint=fp, obstacles=centres, obstacle_radii=radii,
+                            obstacle_growth=grow, obstacle_tau=tau, v_cap=v_cap))
         t1 = time.perf_counter()
         if i < warmup:
             continue

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dompi.planning import Footprint
-from services.planner.mppi.optimizer import SG_COEFFS, Optimizer, mppi_weights
+from services.planner.mppi.optimizer import SG_COEFFS, Optimizer, Scene, mppi_weights
 from services.planner.mppi.update import weighted_noise
 
 from helpers import params
@@ -29,11 +29,12 @@ class FixedCosts:
 
 def cycle(opt, state=(0.0, 0.0, 0.0), velocity=(0.3, 0.0), field=None):
     T = opt.o.steps
-    return opt.cycle(np.array(state), np.array(velocity), np.zeros((0, 3), np.float32),
-                     np.array([10.0, 0.0, np.nan]), 10.0,
-                     np.full((160, 160), 100.0, np.float32) if field is None else field,
-                     (-4.0, -4.0), 0.05, Footprint(), np.zeros((0, T, 2), np.float32),
-                     np.zeros((0, T), np.float32))
+    return opt.cycle(Scene(
+        state=np.array(state), velocity=np.array(velocity), path=np.zeros((0, 3), np.float32),
+        goal=np.array([10.0, 0.0, np.nan]), goal_distance=10.0,
+        costmap_distance=np.full((160, 160), 100.0, np.float32) if field is None else field,
+        costmap_origin=(-4.0, -4.0), costmap_resolution=0.05, footprint=Footprint(),
+        obstacles=np.zeros((0, T, 2), np.float32), obstacle_radii=np.zeros((0, T), np.float32)))
 
 
 def test_weights_are_the_softmax_of_the_paper():

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.signal import savgol_coeffs
 
-from dompi.planning import Status
+from dompi.planning import Footprint, Status
 
 from ..params import PlannerParams
 from .critic_data import CriticData
@@ -54,6 +54,51 @@ class CycleResult:
     critic_ms: dict = field(default_factory=dict)
     timing_ms: dict = field(default_factory=dict)
     predictions: np.ndarray | None = None  # M×T×2 obstacle centres the dynamic critic assumed
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What one cycle plans in: where the robot is and how it moves, where it goes, the static
+    world and the people's predicted corridors."""
+
+    state: np.ndarray              # x, y, θ now (float64)
+    velocity: np.ndarray           # measured v, ω
+    path: np.ndarray               # N×3 float32, the path window starting near the robot
+    goal: np.ndarray               # x, y, θ (θ NaN: any heading)
+    goal_distance: float           # from the robot now
+    costmap_distance: np.ndarray   # metres to the nearest lethal cell, float32
+    costmap_origin: tuple
+    costmap_resolution: float
+    footprint: Footprint
+    obstacles: np.ndarray          # M×T×2 float32 predicted centres
+    obstacle_radii: np.ndarray     # M×T float32 forbidden radius per step
+    obstacle_growth: np.ndarray | None = None   # M×3 r + δ, position and velocity variance
+    obstacle_tau: np.ndarray | None = None      # T prediction time of each step, s
+    v_cap: float | None = None     # this cycle's top speed (the lane's pace), else the limit
+
+    def __post_init__(self):
+        object.__setattr__(self, "state", np.asarray(self.state, dtype=np.float64))
+        object.__setattr__(self, "velocity", np.asarray(self.velocity))
+
+
+class _Stopwatch:
+    """Durations in ms by name: ``time`` runs a stage and keeps how long it took."""
+
+    def __init__(self):
+        self.ms: dict[str, float] = {}
+        self._ends: dict[str, float] = {}
+
+    def time(self, name: str, fn, *args):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        self._ends[name] = t1 = time.perf_counter()
+        self.ms[name] = (t1 - t0) * 1e3
+        return out
+
+    def record(self, name: str, since: str) -> None:
+        """A stage run in pieces: from the end of ``since`` until now."""
+        self._ends[name] = t1 = time.perf_counter()
+        self.ms[name] = (t1 - self._ends[since]) * 1e3
 
 
 class Optimizer:
@@ -112,38 +157,53 @@ class Optimizer:
             out[i, half:, 1] = -w if v > 0 else w
         return out
 
-    def cycle(self, state, velocity, path, goal, goal_distance, costmap_distance,
-              costmap_origin, costmap_resolution, footprint, obstacles, obstacle_radii,
-              keep_samples: int = 8, obstacle_growth=None, obstacle_tau=None,
-              v_cap: float | None = None) -> CycleResult:
-        """One cycle; ``v_cap`` lowers the top speed for this cycle only (the lane's pace)."""
+    def cycle(self, scene: Scene, keep_samples: int = 8) -> CycleResult:
+        """One cycle over ``scene``: the stages in order, each timed here, outside the
+        algorithm (``timing_ms`` per stage, ``critic_ms`` per critic)."""
+        clock = _Stopwatch()
+        eps = clock.time("noise", self._sample, scene)
+        clock.time("rollout", self._roll_out, scene, eps)
+        data = self._critic_data(scene)
+        critic_ms = _Stopwatch()
+        for critic in self.critics:
+            critic_ms.time(critic.name, critic.score, data)
+        clock.record("critics", since="rollout")
+        result = clock.time("update", self._update, scene, eps, data, keep_samples)
+        result.critic_ms = critic_ms.ms
+        result.timing_ms = clock.ms
+        return result
+
+    def _sample(self, scene: Scene) -> np.ndarray:
+        """This cycle's noise; once every sample met someone, the escapes among them."""
         o = self.o
-        self.v_max = self.lim.v_max_mps if v_cap is None else min(max(v_cap, 0.0), self.lim.v_max_mps)
-        t0 = time.perf_counter()
+        lim = self.lim.v_max_mps
+        self.v_max = lim if scene.v_cap is None else min(max(scene.v_cap, 0.0), lim)
         eps = self.noise.take()
-        if o.escape_samples and len(obstacles) and self._evading:
+        if o.escape_samples and len(scene.obstacles) and self._evading:
             esc = self.escapes
             eps[-len(esc):] = esc - self.nominal[None]    # nominal + ε is the escape itself
-        t_noise = time.perf_counter()
-        state = np.asarray(state, dtype=np.float64)
-        self._rollout(state, velocity, self.nominal, eps, self.controls, self.trajectories,
-                      self.headings)
-        t_roll = time.perf_counter()
-        data = CriticData(
-            state=state, velocity=np.asarray(velocity), trajectories=self.trajectories,
-            headings=self.headings, controls=self.controls, dt=o.model_dt_s, path=path, goal=goal,
-            goal_distance=goal_distance, costmap_distance=costmap_distance,
-            costmap_origin=costmap_origin, costmap_resolution=costmap_resolution,
-            half_length=footprint.half_length, half_width=footprint.half_width,
-            obstacles=obstacles, obstacle_radii=obstacle_radii,
-            costs=np.zeros(o.samples, dtype=np.float64), collision_cost=o.collision_cost,
-            obstacle_growth=obstacle_growth, obstacle_tau=obstacle_tau)
-        critic_ms = {}
-        for critic in self.critics:
-            tc = time.perf_counter()
-            critic.score(data)
-            critic_ms[critic.name] = (time.perf_counter() - tc) * 1e3
-        t_crit = time.perf_counter()
+        return eps
+
+    def _roll_out(self, scene: Scene, eps: np.ndarray) -> None:
+        self._rollout(scene.state, scene.velocity, self.nominal, eps, self.controls,
+                      self.trajectories, self.headings)
+
+    def _critic_data(self, scene: Scene) -> CriticData:
+        o, fp = self.o, scene.footprint
+        return CriticData(
+            state=scene.state, velocity=scene.velocity, trajectories=self.trajectories,
+            headings=self.headings, controls=self.controls, dt=o.model_dt_s, path=scene.path,
+            goal=scene.goal, goal_distance=scene.goal_distance,
+            costmap_distance=scene.costmap_distance, costmap_origin=scene.costmap_origin,
+            costmap_resolution=scene.costmap_resolution, half_length=fp.half_length,
+            half_width=fp.half_width, obstacles=scene.obstacles,
+            obstacle_radii=scene.obstacle_radii, costs=np.zeros(o.samples, dtype=np.float64),
+            collision_cost=o.collision_cost, obstacle_growth=scene.obstacle_growth,
+            obstacle_tau=scene.obstacle_tau)
+
+    def _update(self, scene: Scene, eps: np.ndarray, data: CriticData, keep_samples: int) -> CycleResult:
+        """Control cost, weights, the update, smoothing, the command and the warm start."""
+        o = self.o
         costs = data.costs
         if o.gamma > 0:
             control_cost(costs, self.nominal, eps, o.gamma, 1.0 / o.v_std_mps**2, 1.0 / o.w_std_rps**2)
@@ -155,27 +215,22 @@ class Optimizer:
             self.nominal[:] = 0.0
             self.history[:] = 0.0
             return CycleResult(0.0, 0.0, Status.ALL_SAMPLES_COLLIDE.value, np.zeros((o.steps, 3), np.float32),
-                               self.trajectories[best].copy(), costs[best].astype(np.float32),
-                               critic_ms, {})
+                               self.trajectories[best].copy(), costs[best].astype(np.float32))
         nominal = self.nominal + weighted_noise(mppi_weights(costs, o.temperature), eps)
         nominal = self._smooth(nominal)
         nominal[:, 0] = np.clip(nominal[:, 0], self.lim.v_min_mps, self.v_max)
         nominal[:, 1] = np.clip(nominal[:, 1], -self.lim.w_max_rps, self.lim.w_max_rps)
-        t_upd = time.perf_counter()
         v, w = float(nominal[0, 0]), float(nominal[0, 1])
         # Every sample meeting a person is no reason to stop in their way: the weights still
         # prefer the samples that meet them least and latest, which is the evasive manoeuvre.
         status = (Status.EVADING if costs.min() >= o.collision_cost else Status.OK).value
         self._evading = status == Status.EVADING.value   # escapes join the samples from the next cycle
-        optimal = self._optimal_rollout(state, velocity, nominal)
+        optimal = self._optimal_rollout(scene.state, scene.velocity, nominal)
         samples = self.trajectories[best].copy()
         self.history = np.vstack([self.history[1:], nominal[:1]])
         self.nominal = np.vstack([nominal[1:], nominal[-1:]])  # warm start for the next cycle
         self.noise.prefetch()
-        timing = {"noise": (t_noise - t0) * 1e3, "rollout": (t_roll - t_noise) * 1e3,
-                  "critics": (t_crit - t_roll) * 1e3, "update": (t_upd - t_crit) * 1e3}
-        return CycleResult(v, w, status, optimal, samples, costs[best].astype(np.float32),
-                           critic_ms, timing)
+        return CycleResult(v, w, status, optimal, samples, costs[best].astype(np.float32))
 
     def _smooth(self, nominal: np.ndarray) -> np.ndarray:
         """The 9-point quadratic Savitzky-Golay filter over [sent history, sequence, last value
