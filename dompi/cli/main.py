@@ -163,6 +163,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _bus_tools(sub) -> None:
     """The router and the tools on the bus: echo, topics, nodes, hz, goal, stats, demo, health."""
+    for add in (_tool_router, _tool_certs, _tool_echo, _tool_topics, _tool_nodes, _tool_hz,
+                _tool_goal, _tool_stats, _tool_demo, _tool_health):
+        add(sub)
+
+
+def _tool_router(sub) -> None:
+    """`dompi router`."""
     p = sub.add_parser("router", help="run the embedded zenoh router",
                        description="Run a zenoh router (zenoh-python in router mode) configured "
                                    "from config/zenoh-router.json5. Stop it with Ctrl-C.")
@@ -187,6 +194,9 @@ def _bus_tools(sub) -> None:
                    "find --certs (a container's mount, e.g. /etc/dompi/certs)")
     p.set_defaults(func=_call("..router", "cli"))
 
+
+def _tool_certs(sub) -> None:
+    """`dompi certs`."""
     p = sub.add_parser("certs", help="make the site CA and a certificate per service and robot",
                        description="Write a site CA (once) and one certificate per subject: "
                                    "<service>.<robot> for every robot, and viz, operator, "
@@ -200,6 +210,9 @@ def _bus_tools(sub) -> None:
     p.add_argument("--renew", action="store_true", help="issue every leaf certificate again")
     p.set_defaults(func=_call("..certs", "cli"))
 
+
+def _tool_echo(sub) -> None:
+    """`dompi echo`."""
     p = sub.add_parser("echo", help="print the messages on a topic",
                        description="Decode and print each message on dompi/<robot>/TOPIC. Arrays "
                                    "are summarised unless --arrays is given. Bad payloads are "
@@ -214,6 +227,9 @@ def _bus_tools(sub) -> None:
     _bus_options(p)
     p.set_defaults(func=_call("..tools.echo"))
 
+
+def _tool_topics(sub) -> None:
+    """`dompi topics`."""
     p = sub.add_parser("topics", help="list the topics on the bus: type, rate, publishers",
                        description="Listen on dompi/<robot>/** for --duration and list every topic "
                                    "seen or declared by a node: its message type, its rate, the "
@@ -222,6 +238,9 @@ def _bus_tools(sub) -> None:
     _graph_options(p)
     p.set_defaults(func=_call("..tools.graph", "topics"))
 
+
+def _tool_nodes(sub) -> None:
+    """`dompi nodes`."""
     p = sub.add_parser("nodes", help="list the nodes alive on the bus and their topics",
                        description="List the nodes whose liveliness token is alive on "
                                    "dompi/<robot>/health/*, with the topics each publishes and "
@@ -229,6 +248,9 @@ def _bus_tools(sub) -> None:
     _graph_options(p)
     p.set_defaults(func=_call("..tools.graph", "nodes"))
 
+
+def _tool_hz(sub) -> None:
+    """`dompi hz`."""
     p = sub.add_parser("hz", help="measure the rate of a topic",
                        description="Print, once a second, the rate of TOPIC, the min/max/std of "
                                    "the period and the age of each message's stamp on arrival.")
@@ -239,6 +261,9 @@ def _bus_tools(sub) -> None:
     _bus_options(p)
     p.set_defaults(func=_call("..tools.hz"))
 
+
+def _tool_goal(sub) -> None:
+    """`dompi goal`."""
     p = sub.add_parser("goal", help="send a navigation goal",
                        description="Publish a Goal at (X, Y) metres in the odom frame, with an "
                                    "optional final heading THETA in radians. Waits for a "
@@ -256,6 +281,9 @@ def _bus_tools(sub) -> None:
     _bus_options(p)
     p.set_defaults(func=_call("..tools.goal"))
 
+
+def _tool_stats(sub) -> None:
+    """`dompi stats`."""
     p = sub.add_parser("stats", help="show a running service's counters",
                        description="Ask SERVICE (a node name, e.g. planner) for its counters: "
                                    "messages received, dropped as malformed or on overflow, "
@@ -265,6 +293,9 @@ def _bus_tools(sub) -> None:
     _bus_options(p)
     p.set_defaults(func=_call("..tools.stats"))
 
+
+def _tool_demo(sub) -> None:
+    """`dompi demo`."""
     p = sub.add_parser("demo", help="the bus and the planner on their own, recorded "
                                     "(make demo runs `dompi up --sim`)",
                        description="A zenoh router and two processes exchanging messages (latency "
@@ -275,6 +306,9 @@ def _bus_tools(sub) -> None:
     p.add_argument("--count", type=int, default=500, help="messages of each kind")
     p.set_defaults(func=_call("sim.bench.demo", absolute=True))
 
+
+def _tool_health(sub) -> None:
+    """`dompi health`."""
     p = sub.add_parser("health", help="exit 0 while a service's liveliness token is alive",
                        description="Check once whether SERVICE is alive on the bus (its liveliness "
                                    "token): exit 0 alive, 1 not alive, 2 router unreachable.")
@@ -327,6 +361,14 @@ def _benches(sub) -> None:
     bench = sub.add_parser("bench", help="benchmarks (print a table, write JSON)",
                            description="Benchmarks. Each prints a table and can write JSON.")
     bsub = bench.add_subparsers(dest="bench", metavar="BENCH", required=True)
+    for add in (_bench_bus, _bench_scenarios, _bench_encounters, _bench_live, _bench_table,
+                _bench_planner, _bench_tracker, _bench_pipeline, _bench_safety, _bench_lidar,
+                _bench_sim):
+        add(bsub)
+
+
+def _bench_bus(bsub) -> None:
+    """`dompi bench bus`."""
     p = bsub.add_parser("bus", help="one-hop latency between two processes via the router",
                         description="Start a zenoh router and a receiver process, send scan-sized "
                                     "(800 float32 ranges) and CmdVel messages, and report the "
@@ -340,6 +382,9 @@ def _benches(sub) -> None:
                    help="run it over plain TCP and over mutual TLS with access control, side by side")
     p.set_defaults(func=_call("..bench.bus"))
 
+
+def _bench_scenarios(bsub) -> None:
+    """`dompi bench scenarios`."""
     p = bsub.add_parser("scenarios", help="planners × scenarios in the lockstep simulator",
                         description="Run N seeded episodes of each scenario with each planner in "
                                     "the lockstep simulator (scan → tracks → planner → robot at "
@@ -366,6 +411,9 @@ def _benches(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.batch", absolute=True))
 
+
+def _bench_encounters(bsub) -> None:
+    """`dompi bench encounters`."""
     p = bsub.add_parser("encounters", help="the encounter suite: every family, tracker in the loop",
                         description="Families of everyday encounters with people (sim/encounters/"
                                     "families.yaml), drawn per seed on a held-out split, run in "
@@ -397,6 +445,9 @@ def _benches(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.encounters", absolute=True))
 
+
+def _bench_live(bsub) -> None:
+    """`dompi bench live`."""
     p = bsub.add_parser("live", help="whole dompi up episodes beside the lockstep bench",
                         description="Run each scenario's episodes as users run the robot: a "
                                     "whole `dompi up --sim` per episode (router, sim, lidar, "
@@ -421,6 +472,9 @@ def _benches(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.live", absolute=True))
 
+
+def _bench_table(bsub) -> None:
+    """`dompi bench table`."""
     p = bsub.add_parser("table", help="the paper's comparison: 4 planners × its scenarios",
                         description="DO-MPPI, MPPI, DWA and MPC over static, same_direction_slow, "
                                     "crossing_fast and crossing_walk, 50 runs each (--quick: 10); "
@@ -439,6 +493,9 @@ def _benches(sub) -> None:
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_call("sim.bench.table", absolute=True))
 
+
+def _bench_planner(bsub) -> None:
+    """`dompi bench planner`."""
     p = bsub.add_parser("planner", help="DO-MPPI cycle time and its breakdown",
                         description="Time the DO-MPPI optimizer cycle (noise, rollout, every "
                                     "critic, update, smoothing) on a fixed scene and print p50/p90/"
@@ -453,6 +510,9 @@ def _benches(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("sim.bench.planner_cycle", absolute=True))
 
+
+def _bench_tracker(bsub) -> None:
+    """`dompi bench tracker`."""
     p = bsub.add_parser("tracker", help="the tracker against simulated ground truth",
                         description="Run the tracker on the simulator's scans of each scenario "
                                     "and report position RMSE, velocity RMSE 0.5 s and 1.0 s after "
@@ -465,6 +525,9 @@ def _benches(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("sim.bench.tracker", absolute=True))
 
+
+def _bench_pipeline(bsub) -> None:
+    """`dompi bench pipeline`."""
     p = bsub.add_parser("pipeline", help="scan→tracks→cmd_vel latency on the live simulated stack",
                         description="Start the whole simulated stack (router, sim, lidar, tracker, "
                                     "planner, base_bridge as processes), drive a scenario, and "
@@ -476,6 +539,9 @@ def _benches(sub) -> None:
                    help="write the results here (make bench writes results/bench_pipeline.json)")
     p.set_defaults(func=_call("..bench.pipeline"))
 
+
+def _bench_safety(bsub) -> None:
+    """`dompi bench safety`."""
     p = bsub.add_parser("safety", help="the safety layer's check per command on 800-beam scans",
                         description="Time SafetyLayer.limit (what the base bridge runs on every "
                                     "command) on random rooms, posts, people and requests; and "
@@ -489,11 +555,17 @@ def _benches(sub) -> None:
                    help="write the results here (make bench writes results/bench_safety.json)")
     p.set_defaults(func=_call("..bench.safety"))
 
+
+def _bench_lidar(bsub) -> None:
+    """`dompi bench lidar`."""
     p = bsub.add_parser("lidar", help="RPLIDAR revolution decoding and scan building, per revolution")
     p.add_argument("--json", metavar="FILE",
                    help="write the results here (make bench writes results/bench_lidar.json)")
     p.set_defaults(func=_call("sim.bench.lidar_decode", absolute=True))
 
+
+def _bench_sim(bsub) -> None:
+    """`dompi bench sim`."""
     p = bsub.add_parser("sim", help="speed of the simulator and of the harness",
                         description="Time one world step with 5 pedestrians and an 800-beam scan, "
                                     "and the harness's share of an episode with a planner that "
