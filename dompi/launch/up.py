@@ -360,7 +360,12 @@ def up(args: UpOptions) -> int:
         planner_stats = _planner_cycles(node, stack)
         node.close()
         stack.stop()
-    s = monitor.seen
+    return _report(args, stack, monitor.seen, goals, t0, reason, planner_stats)
+
+
+def _report(args: UpOptions, stack: Stack, s, goals: Goals, t0: float, reason: str,
+            planner_stats: dict | None) -> int:
+    """outcome.json (and --json), the truth's trail, and the one outcome line; the exit status."""
     first = goals.first
     reached = first is not None and first.reached_at is not None
     every = goals.outcome(t0)
