@@ -29,7 +29,8 @@ from services.planner.baselines.pure_pursuit import PurePursuit
 from sim.bench.episode import stream
 from sim.lidar import LidarModel
 from sim.pedestrians import Crowd
-from sim.robot import DiffDriveRobot, RobotParams
+from sim.config import load_config
+from sim.robot import DiffDriveRobot
 from sim.scenario import load as load_scenario
 from sim.world import World
 
@@ -50,16 +51,18 @@ def _warm_up() -> None:
 
 def run_episode(name: str, run: int, seed: int) -> dict:
     _warm_up()
+    cfg = load_config()                          # the lockstep bench's step, robot and lidar
     ep = load_scenario(name).episode(seed, stream(seed, run, "scenario"))
-    fp = Footprint()
-    world = World(ep.static, DiffDriveRobot(RobotParams(), *ep.start), Crowd(ep.pedestrians), fp)
-    lidar = LidarModel()
+    fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
+    world = World(ep.static, DiffDriveRobot(cfg.robot, *ep.start), Crowd(ep.pedestrians), fp)
+    lidar = LidarModel(cfg.lidar)
     lidar_rng, ped_rng = stream(seed, run, "lidar"), stream(seed, run, "pedestrians")
     grid = ep.static.occupancy_grid(0.05)
     tracker = Tracker(static_map=grid)
     driver = PurePursuit()
     goal = Goal(x=ep.goal[0], y=ep.goal[1], tolerance=ep.goal_tolerance_m)
-    dt, steps = 0.05, int(ep.timeout_s / 0.05)
+    dt = cfg.control_dt_s
+    steps, scan_every = int(ep.timeout_s / dt), max(1, round(lidar.period_s / dt))
     first_sight: dict[int, float] = {}
     confirmed_at: dict[int, float] = {}
     matched_ids: dict[int, list[int]] = {}
@@ -71,7 +74,7 @@ def run_episode(name: str, run: int, seed: int) -> dict:
     on_walls: set[int] = set()
     ms = []
     for k in range(steps):
-        if k % 2 == 0:
+        if k % scan_every == 0:
             scan, hits = lidar.scan(world, lidar_rng, world.t)
             t0 = time.perf_counter()
             tracks = tracker.update(scan, world.robot.pose, scan.stamp)
