@@ -23,21 +23,32 @@ from .world import World
 
 
 class ChassisBody(DiffDriveRobot):
-    """The robot body, driven by the simulated chassis' wheels instead of a command."""
+    """The robot body, where the simulated chassis' wheels have put it (not a command's
+    integral over the world's step): the world, the truth and the lidar agree with the
+    odometry however late any thread runs."""
 
     def __init__(self, params: RobotParams, chassis: SimulatedChassis, x: float, y: float, theta: float):
         super().__init__(params, x, y, theta)
         self.chassis = chassis
+        # the chassis' frame (its start) in the world: the body starts at (x, y, θ)
+        cx, cy, cth = chassis.body_pose()
+        self._th0 = theta - cth
+        c, s = math.cos(self._th0), math.sin(self._th0)
+        self._x0, self._y0 = x - (c * cx - s * cy), y - (s * cx + c * cy)
+
+    def to_world(self, poses: np.ndarray) -> np.ndarray:
+        """N×3 chassis-frame poses (``SimulatedChassis.body_pose_at``) in the world."""
+        c, s = math.cos(self._th0), math.sin(self._th0)
+        return np.column_stack([self._x0 + c * poses[:, 0] - s * poses[:, 1],
+                                self._y0 + s * poses[:, 0] + c * poses[:, 1], poses[:, 2] + self._th0])
 
     def step(self, v_cmd: float, w_cmd: float, dt: float, quick_stop: bool = False) -> None:
         """The wheels' motion, whatever the arguments: the chassis' firmware got the commands
         (and their quick-stop bit) over CAN."""
-        v, w = self.chassis.body_velocity()
-        heading = self.theta + 0.5 * w * dt
-        self.x += v * math.cos(heading) * dt
-        self.y += v * math.sin(heading) * dt
-        self.theta = math.atan2(math.sin(self.theta + w * dt), math.cos(self.theta + w * dt))
-        self.v, self.w = v, w
+        x, y, th = self.to_world(np.array([self.chassis.body_pose()]))[0]
+        self.x, self.y = float(x), float(y)
+        self.theta = math.atan2(math.sin(th), math.cos(th))
+        self.v, self.w = self.chassis.body_velocity()
 
 
 class OdomFrame:
@@ -65,9 +76,14 @@ class OdomFrame:
         return float(x), float(y), th
 
 
+BEAMS_PER_ORIGIN = 32     # an express capsule
+
+
 class WorldLidar:
-    """The emulator's range source: rays from the lidar's current world pose at the asked
-    angles, with the lidar model's noise and dropouts."""
+    """The emulator's range source: rays at the asked angles from where the lidar was at each
+    beam's own time (the chassis' pose trace), with the lidar model's noise and dropouts. A
+    beam measured late (the emulator's thread ran late) still sees the world from where the
+    robot was when the real head would have taken it."""
 
     def __init__(self, world: "RealTimeWorld", params: LidarParams, seed: int):
         self.world = world
@@ -78,10 +94,20 @@ class WorldLidar:
         self.segments = static.segments.reshape(-1, 4)
         self.circles = static.circle_array
 
-    def ranges(self, angles_rad: np.ndarray, t: float) -> np.ndarray:
-        pose, peds = self.world.snapshot
-        ox, oy, oth = self.model.origin(pose)
-        d, _ = cast_rays(ox, oy, angles_rad.astype(float) + oth, self.segments, self.circles, peds)
+    def ranges(self, angles_rad: np.ndarray, t) -> np.ndarray:
+        """``t``: the wall time of each beam (or one for all)."""
+        _, peds = self.world.snapshot
+        body = self.world.world.robot
+        angles = np.asarray(angles_rad, float)
+        poses = body.to_world(body.chassis.body_pose_at(np.broadcast_to(t, angles.shape)))
+        d = np.full(len(angles), np.inf)
+        for lo in range(0, len(angles), BEAMS_PER_ORIGIN):
+            hi = lo + BEAMS_PER_ORIGIN
+            # each beam turned with the body at its time; the origin per 32 beams (4 ms of travel:
+            # 3 mm at 0.8 m/s)
+            ox, oy, _ = self.model.origin(poses[(lo + min(hi, len(angles))) // 2])
+            heading = poses[lo:hi, 2] + self.model.p.mount_yaw_rad
+            d[lo:hi], _ = cast_rays(ox, oy, angles[lo:hi] + heading, self.segments, self.circles, peds)
         noise = self.rng.normal(size=len(d)) * self.p.noise_fraction * np.where(np.isfinite(d), d, 0.0)
         r = d + noise
         bad = (self.rng.random(len(d)) < self.p.dropout_probability) | ~np.isfinite(r)

@@ -9,12 +9,16 @@ from __future__ import annotations
 
 import argparse
 import collections
+import itertools
 import logging
+import math
 import queue
 import signal
 import sys
 import threading
 import time
+
+import numpy as np
 
 from dompi import logs
 
@@ -44,6 +48,14 @@ class SimulatedChassis:
         self.commands: collections.deque = collections.deque(maxlen=command_log)
         # (wall time, mean |wheel speed| rad/s), every 10 ms
         self.wheel_trace: collections.deque = collections.deque(maxlen=command_log)
+        # The body's pose from where the chassis started (x, y, unwrapped θ), moved by the wheels
+        # each tick, and its last second: the world's robot is where the wheels put it, and the
+        # lidar emulator looks from where the body was when each beam was taken, however late
+        # the threads ran (a busy host).
+        self._pose = (0.0, 0.0, 0.0)
+        self.pose_trace: collections.deque = collections.deque(maxlen=1000)   # (time, x, y, θ)
+        self._wall0: float | None = None  # the wall time of tick 0 once it runs on the clock
+        self._skipped_ms = 0
 
     # ------------------------------------------------------------------ endpoints
 
@@ -75,12 +87,55 @@ class SimulatedChassis:
                 self.wheels.fill_inputs(self._in)
                 self.core.tick(self._in, self._out)
                 self.wheels.step(self._out, 0.001)
+                self._move_body(0.001)
                 silent = time.monotonic() < self.silenced_until
                 while (frame := self.core.pop_tx()) is not None:
                     if not silent:
                         self.adapter.send_frame(*frame)
                 if self.core.now_ms % 10 == 0:
                     self.wheel_trace.append((time.time(), self.wheel_speed()))
+
+    def _tick_time(self) -> float:
+        """When this tick is, on the wall clock once running (tick n is due n ms after the start,
+        skipped ticks included), else on the core's own clock."""
+        ms = self.core.now_ms + self._skipped_ms
+        return ms / 1000.0 if self._wall0 is None else self._wall0 + ms / 1000.0
+
+    def _move_body(self, dt: float) -> None:
+        v, w = self.wheels.body_velocity()
+        x, y, th = self._pose
+        heading = th + 0.5 * w * dt
+        self._pose = (x + v * math.cos(heading) * dt, y + v * math.sin(heading) * dt, th + w * dt)
+        self.pose_trace.append((self._tick_time(), *self._pose))
+
+    def body_pose(self) -> tuple[float, float, float]:
+        """Where the wheels have put the body, from the chassis' start (θ unwrapped)."""
+        with self._lock:
+            return self._pose
+
+    def body_pose_at(self, times) -> np.ndarray:
+        """N×3 poses (from the chassis' start, θ unwrapped) at wall ``times``: interpolated in
+        the last second's trace; past its end, moved on at the body's velocity."""
+        times = np.atleast_1d(np.asarray(times, float))
+        with self._lock:
+            trace = None
+            if self.pose_trace and len(times):
+                # the ticks since the earliest time asked (1 ms apart), not the whole second
+                span = self.pose_trace[-1][0] - float(times.min())
+                k = min(len(self.pose_trace), max(2, int(span * 1000.0) + 3))
+                trace = np.array(list(itertools.islice(reversed(self.pose_trace), k))[::-1], float)
+            v, w = self.wheels.body_velocity()
+            pose = self._pose
+        if trace is None:
+            return np.tile(pose, (len(times), 1))
+        out = np.column_stack([np.interp(times, trace[:, 0], trace[:, k]) for k in (1, 2, 3)])
+        ahead = np.clip(times - trace[-1, 0], 0.0, 0.05)          # a tick or a few not yet run
+        if ahead.any():
+            th = out[:, 2] + 0.5 * w * ahead
+            out[:, 0] += v * np.cos(th) * ahead
+            out[:, 1] += v * np.sin(th) * ahead
+            out[:, 2] += w * ahead
+        return out
 
     def wheel_speed(self) -> float:
         return sum(abs(s) for s in self.wheels.speed) / 4.0
@@ -105,12 +160,16 @@ class SimulatedChassis:
 
     def _run(self) -> None:
         t0 = time.monotonic()
+        with self._lock:
+            self._wall0 = time.time() - self.core.now_ms / 1000.0
         done = 0
         while not self._stop.is_set():
             due = int((time.monotonic() - t0) * 1000.0) - done
             if due > 50:                  # the process was starved: skip, do not race to catch up
                 self.late_ticks += due - 1
                 done += due - 1
+                with self._lock:
+                    self._skipped_ms += due - 1
                 due = 1
             if due > 0:
                 self.step(due)

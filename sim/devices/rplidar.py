@@ -234,8 +234,13 @@ class RplidarEmulator:
     def _angles(self, m0: int, m1: int) -> np.ndarray:
         return np.mod(self._theta0 + np.arange(m0, m1) * self._deg_per_sample, 360.0)
 
-    def _measure(self, angles_deg: np.ndarray, t: float) -> np.ndarray:
-        """Millimetres (0 = no return) for device angles (clockwise degrees)."""
+    def _times(self, m0: int, m1: int, mono: float, wall: float) -> np.ndarray:
+        """The wall time each of samples m0..m1 is taken at: the head turns on its own clock,
+        whenever this thread gets to send them."""
+        return wall + (self._t0 + np.arange(m0, m1) / self._sps - mono)
+
+    def _measure(self, angles_deg: np.ndarray, t) -> np.ndarray:
+        """Millimetres (0 = no return) for device angles (clockwise degrees) at wall times ``t``."""
         r = np.asarray(self.source.ranges(np.radians(-angles_deg), t), float)
         ok = np.isfinite(r) & (r >= self.p.range_min_m) & (r <= self.p.range_max_m)
         return np.where(ok, r * 1000.0, 0.0)
@@ -270,12 +275,12 @@ class RplidarEmulator:
         if self.endpoint.write(data):
             self.counters["stream_bytes"] += len(data)
 
-    def _stream_standard(self, due: int, now: float) -> None:
+    def _stream_standard(self, due: int, mono: float, wall: float) -> None:
         m0, m1 = self._sent, due
         if m1 <= m0:
             return
         angles = self._angles(m0, m1)
-        dist = self._measure(angles, now)
+        dist = self._measure(angles, self._times(m0, m1, mono, wall))
         wraps = self._wraps(m0, angles)
         q6 = np.round(angles * 64.0).astype(np.int64) % P.FULL_CIRCLE_Q6
         q2 = np.round(dist * 4.0).astype(np.int64)
@@ -285,7 +290,7 @@ class RplidarEmulator:
         self._emit(P.encode_nodes(wraps, quality, q6, q2))
         self._sent = m1
 
-    def _stream_express(self, due: int, now: float) -> None:
+    def _stream_express(self, due: int, mono: float, wall: float) -> None:
         while self._sent + P.CAPSULE_SAMPLES <= due:
             m0 = self._sent
             angles = self._angles(m0, m0 + P.CAPSULE_SAMPLES)
@@ -295,7 +300,7 @@ class RplidarEmulator:
             nominal = start_q6 / 64.0 + diff / 64.0 * np.arange(32) / 32.0
             residual = np.mod(nominal - angles + 180.0, 360.0) - 180.0
             offset = np.clip(np.round(residual * 8.0), 0, 63).astype(np.int64)
-            dist = self._measure(angles, now)
+            dist = self._measure(angles, self._times(m0, m0 + P.CAPSULE_SAMPLES, mono, wall))
             mm = np.round(dist).astype(np.int64)
             mm = np.where(mm > 16383, 0, mm)
             self._record(angles, mm.astype(float), self._wraps(m0, angles))
@@ -320,9 +325,9 @@ class RplidarEmulator:
                     due = self._sent + 1
                 wall = time.time()
                 if self._mode == "standard":
-                    self._stream_standard(due, wall)
+                    self._stream_standard(due, now, wall)
                 else:
-                    self._stream_express(due, wall)
+                    self._stream_express(due, now, wall)
 
 
 def main(argv: list[str] | None = None) -> int:
