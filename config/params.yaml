@@ -240,6 +240,9 @@ tracker:
     motion_scatter_factor: 2.0
     radius_smoothing: 0.2         # weight of a new radius in the track's running mean
     initial_radius_var_m2: 0.01
+  service:
+    max_extrapolation_s: 0.02     # a scan waits for the odometry to reach its stamp; when the next
+                                  # scan comes first, this much guessing ahead at most, or dropped
 
 base_bridge:
   can:

@@ -19,6 +19,11 @@ class PoseHistory:
         self.stamps: deque[float] = deque()
         self.poses: deque[tuple] = deque()
 
+    @property
+    def newest(self) -> float:
+        """The newest pose's stamp (−inf when empty)."""
+        return self.stamps[-1] if self.stamps else -float("inf")
+
     def add(self, stamp: float, pose: tuple) -> None:
         if self.stamps and stamp <= self.stamps[-1]:
             return

@@ -77,6 +77,15 @@ class StaticEvidenceParams:
 
 
 @dataclass(frozen=True)
+class ServiceParams:
+    """The service around the tracker (service.py)."""
+
+    # a scan the odometry has not reached when the next scan comes: placed with at most this
+    # much of the pose guessed ahead, else dropped
+    max_extrapolation_s: float = param(0.02, ge=0.0)
+
+
+@dataclass(frozen=True)
 class TrackerParams:
     segmentation: SegmentationParams = param(SegmentationParams())
     static_rejection: StaticRejectionParams = param(StaticRejectionParams())
@@ -84,3 +93,4 @@ class TrackerParams:
     circle: CircleParams = param(CircleParams())
     filter: FilterParams = param(FilterParams())
     lifecycle: LifecycleParams = param(LifecycleParams())
+    service: ServiceParams = param(ServiceParams())

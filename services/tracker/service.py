@@ -3,6 +3,7 @@
 The scan is de-skewed with the odometry (each beam placed with the pose at its own time, then
 seen from the pose at the scan's stamp: dompi.deskew) and placed in the odom frame with that pose;
 the published Tracks carries the scan's stamp, so downstream latency is measurable.
+A scan is placed only once the odometry has reached its stamp (odometry_gate.py).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dompi.deskew import deskew
 from dompi.logs import DeviceWait, Throttle
 from dompi.pose_history import PoseHistory
 
+from .odometry_gate import OdometryGate
 from .params import TrackerParams
 from .tracker import Tracker
 
@@ -27,6 +29,7 @@ class TrackerService:
         self._last_stamp = -float("inf")
         self.old_scans = 0        # out of order or repeated stamps: dropped, never tracked backwards
         self.unplaced_scans = 0   # before any odometry: nowhere to put them, dropped
+        self.gate = OdometryGate(self.history, params.service.max_extrapolation_s)
         # the lidar may start before the base: scans before the first odometry are expected then
         self._odom_wait = DeviceWait(node.log, Throttle(node.log, node.config.node.log_throttle_s),
                                      "no-odom")
@@ -34,7 +37,9 @@ class TrackerService:
         node.subscribe("odom", Odometry, self.on_odom, depth=64)
         node.subscribe("scan", Scan, self.on_scan, depth=2)
         node.add_counters("tracker", lambda: {"old_scans": self.old_scans,
-                                              "unplaced_scans": self.unplaced_scans})
+                                              "unplaced_scans": self.unplaced_scans,
+                                              "waited_scans": self.gate.waited,
+                                              "scans_without_odometry": self.gate.dropped})
 
     def _warm_up(self, params: TrackerParams) -> None:
         """Track a made-up walker for a few scans so the compiled kernels are ready before the
@@ -56,15 +61,27 @@ class TrackerService:
         self.node.log.info("warmed up in %.2f s", time.perf_counter() - t0)
 
     def on_odom(self, msg: Odometry) -> None:
-        self.history.add(msg.stamp, (msg.x, msg.y, msg.theta))
+        ready = self.gate.on_odom(msg.stamp, (msg.x, msg.y, msg.theta))
         self._odom_wait.opened()
+        for scan in ready:
+            self._track(scan)
 
     def on_scan(self, scan: Scan) -> None:
-        if scan.stamp <= self._last_stamp:
+        last = max(self._last_stamp, self.gate.pending.stamp if self.gate.pending else -float("inf"))
+        if scan.stamp <= last:
             self.old_scans += 1
             self.node.warn_throttled("old-scan", f"scan dropped: stamp {scan.stamp:.3f} is not after "
-                                     f"the last one's {self._last_stamp:.3f} ({self.old_scans} so far)")
+                                     f"the last one's {last:.3f} ({self.old_scans} so far)")
             return
+        dropped = self.gate.dropped
+        ready = self.gate.on_scan(scan)
+        if self.gate.dropped > dropped:
+            self.node.warn_throttled("no-odom-at-scan", "scan dropped: the odometry did not reach its "
+                                     f"stamp before the next scan ({self.gate.dropped} so far)")
+        for s in ready:
+            self._track(s)
+
+    def _track(self, scan: Scan) -> None:
         scan, pose = deskew(scan, self.history)
         if pose is None:
             self.unplaced_scans += 1
