@@ -66,11 +66,13 @@ def test_no_confirmed_moving_track_on_static_structure_while_driving_and_turning
         phantoms = {t.id: (round(t.x, 2), round(t.y, 2), round(math.hypot(t.vx, t.vy), 2))
                     for m in during for t in m.tracks
                     if t.confirmed and math.hypot(t.vx, t.vy) > 0.2}
-        # Without de-skew and the free-space test there are dozens a drive; with a 1.5 s memory
-        # pieces of wall coming out from behind boxes still "walked" in most drives. With 4 s:
-        # none in 10 of 11 drives measured, one in the eleventh (on the wall at (9.6, -3.65), at
-        # 0.45 m/s). The goal is none (still open).
-        assert len(phantoms) <= 1, f"confirmed moving tracks on static structure: {phantoms}"
+        # Without de-skew and the free-space test there are dozens a drive. With them, walls
+        # still walked in one drive in six to eleven (two in twelve beside a busy process): the
+        # emulator cast beams it sent late from where the robot was when it sent them, and the
+        # tracker placed scans with a pose guessed ahead of the odometry. With beams cast from
+        # their own time and scans waiting for their odometry: none in 40 drives (16 of them
+        # beside a busy process).
+        assert not phantoms, f"confirmed moving tracks on static structure: {phantoms}"
         print(f"confirmed movers on structure this drive: {phantoms}")
     finally:
         node.close()
