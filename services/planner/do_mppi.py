@@ -19,7 +19,8 @@ from dompi.planning import Command, Observation, Status
 
 from .costmap import LocalCostmap
 from .mppi.critics.dynamic_obstacles import growth, predict
-from .mppi.optimizer import Optimizer, Scene
+from .mppi.optimizer import Optimizer
+from .mppi.scene import Scene
 from .params import PlannerParams, load_params
 from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line

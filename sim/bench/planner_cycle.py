@@ -21,7 +21,8 @@ from dompi.planning import Footprint
 from services.planner.costmap import LocalCostmap
 from services.planner.do_mppi import load_params
 from services.planner.mppi.critics.dynamic_obstacles import predict
-from services.planner.mppi.optimizer import Optimizer, Scene
+from services.planner.mppi.optimizer import Optimizer
+from services.planner.mppi.scene import Scene
 from services.planner.reference_path import straight_line
 
 

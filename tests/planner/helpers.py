@@ -31,8 +31,7 @@ def critic_data(traj: np.ndarray, controls: np.ndarray | None = None, *, path=No
         path=np.zeros((0, 3), np.float32) if path is None else np.asarray(path, np.float32),
         goal=np.asarray(goal, dtype=np.float64), goal_distance=goal_distance,
         costmap_distance=np.full((160, 160), 100.0, np.float32) if field is None else field,
-        costmap_origin=origin, costmap_resolution=res, half_length=footprint.half_length,
-        half_width=footprint.half_width,
+        costmap_origin=origin, costmap_resolution=res, footprint=footprint,
         obstacles=np.zeros((0, T, 2), np.float32) if obstacles is None else np.asarray(obstacles, np.float32),
         obstacle_radii=np.zeros((0, T), np.float32) if radii is None else np.asarray(radii, np.float32),
         costs=np.zeros(K, np.float64), collision_cost=100000.0)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from dompi.planning import Footprint
-from services.planner.mppi.optimizer import SG_COEFFS, Optimizer, Scene, mppi_weights
+from services.planner.mppi.optimizer import SG_COEFFS, Optimizer, mppi_weights
+from services.planner.mppi.scene import Scene
 from services.planner.mppi.update import weighted_noise
 
 from helpers import params

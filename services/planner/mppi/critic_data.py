@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .scene import Scene
+
 
 @njit(cache=True)
 def nearest_index(path, x, y, lo, hi):
@@ -35,30 +37,26 @@ def _furthest(trajectories, path, search):
     return out.max()
 
 
-@dataclass
-class CriticData:
-    state: np.ndarray              # x, y, θ now
-    velocity: np.ndarray           # measured v, ω
+@dataclass(kw_only=True)
+class CriticData(Scene):
+    """The scene, and the cycle's rollouts and costs."""
+
     trajectories: np.ndarray       # K×T×3 float32, the pose after each step
     headings: np.ndarray           # K×T×2 float32, cos θ and sin θ of those poses
     controls: np.ndarray           # K×T×2 float32, the applied v, ω
     dt: float
-    path: np.ndarray               # N×3 float32, the path window starting near the robot
-    goal: np.ndarray               # x, y, θ (θ NaN: any heading)
-    goal_distance: float           # from the robot now
-    costmap_distance: np.ndarray   # metres to the nearest lethal cell, float32
-    costmap_origin: tuple
-    costmap_resolution: float
-    half_length: float
-    half_width: float
-    obstacles: np.ndarray          # M×T×2 float32 predicted centres
-    obstacle_radii: np.ndarray     # M×T float32 forbidden radius R per step
     costs: np.ndarray              # K float64, what critics add to
     collision_cost: float
-    obstacle_growth: np.ndarray | None = None   # M×3 r + δ, position and velocity variance
-    obstacle_tau: np.ndarray | None = None      # T prediction time of each step, s
     fail_flag: bool = False
     _furthest: int | None = None
+
+    @property
+    def half_length(self) -> float:
+        return self.footprint.half_length
+
+    @property
+    def half_width(self) -> float:
+        return self.footprint.half_width
 
     @property
     def furthest_reached(self) -> int:

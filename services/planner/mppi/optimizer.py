@@ -17,16 +17,18 @@ sequence. When every sample meets a person it does not: it evades as well as it 
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.signal import savgol_coeffs
 
-from dompi.planning import Footprint, Status
+from dompi.planning import Status
 
 from ..params import PlannerParams
 from .critic_data import CriticData
+from .scene import Scene
 from .critics import CRITICS
 from .motion_model import rollout, rollout_serial
 from .noise import NoiseGenerator
@@ -54,31 +56,6 @@ class CycleResult:
     critic_ms: dict = field(default_factory=dict)
     timing_ms: dict = field(default_factory=dict)
     predictions: np.ndarray | None = None  # M×T×2 obstacle centres the dynamic critic assumed
-
-
-@dataclass(frozen=True)
-class Scene:
-    """What one cycle plans in: where the robot is and how it moves, where it goes, the static
-    world and the people's predicted corridors."""
-
-    state: np.ndarray              # x, y, θ now (float64)
-    velocity: np.ndarray           # measured v, ω
-    path: np.ndarray               # N×3 float32, the path window starting near the robot
-    goal: np.ndarray               # x, y, θ (θ NaN: any heading)
-    goal_distance: float           # from the robot now
-    costmap_distance: np.ndarray   # metres to the nearest lethal cell, float32
-    costmap_origin: tuple
-    costmap_resolution: float
-    footprint: Footprint
-    obstacles: np.ndarray          # M×T×2 float32 predicted centres
-    obstacle_radii: np.ndarray     # M×T float32 forbidden radius per step
-    obstacle_growth: np.ndarray | None = None   # M×3 r + δ, position and velocity variance
-    obstacle_tau: np.ndarray | None = None      # T prediction time of each step, s
-    v_cap: float | None = None     # this cycle's top speed (the lane's pace), else the limit
-
-    def __post_init__(self):
-        object.__setattr__(self, "state", np.asarray(self.state, dtype=np.float64))
-        object.__setattr__(self, "velocity", np.asarray(self.velocity))
 
 
 class _Stopwatch:
@@ -189,17 +166,11 @@ class Optimizer:
                       self.trajectories, self.headings)
 
     def _critic_data(self, scene: Scene) -> CriticData:
-        o, fp = self.o, scene.footprint
-        return CriticData(
-            state=scene.state, velocity=scene.velocity, trajectories=self.trajectories,
-            headings=self.headings, controls=self.controls, dt=o.model_dt_s, path=scene.path,
-            goal=scene.goal, goal_distance=scene.goal_distance,
-            costmap_distance=scene.costmap_distance, costmap_origin=scene.costmap_origin,
-            costmap_resolution=scene.costmap_resolution, half_length=fp.half_length,
-            half_width=fp.half_width, obstacles=scene.obstacles,
-            obstacle_radii=scene.obstacle_radii, costs=np.zeros(o.samples, dtype=np.float64),
-            collision_cost=o.collision_cost, obstacle_growth=scene.obstacle_growth,
-            obstacle_tau=scene.obstacle_tau)
+        o = self.o
+        return CriticData(**{f.name: getattr(scene, f.name) for f in dataclasses.fields(Scene)},
+                          trajectories=self.trajectories, headings=self.headings,
+                          controls=self.controls, dt=o.model_dt_s,
+                          costs=np.zeros(o.samples, dtype=np.float64), collision_cost=o.collision_cost)
 
     def _update(self, scene: Scene, eps: np.ndarray, data: CriticData, keep_samples: int) -> CycleResult:
         """Control cost, weights, the update, smoothing, the command and the warm start."""
