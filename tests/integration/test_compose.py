@@ -43,7 +43,8 @@ def test_profiles_restarts_and_healthchecks():
     assert "/dev:/dev" in services["lidar-hw"]["volumes"]
     assert "c 188:* rmw" in services["lidar-hw"]["device_cgroup_rules"]
     assert services["base_bridge-hw"]["network_mode"] == "host"
-    assert services["base_bridge-hw"]["environment"]["CAN_INTERFACE"] == "socketcan"
+    # the robot's SocketCAN unless the site names another (the services' own variable)
+    assert services["base_bridge-hw"]["environment"]["CAN_INTERFACE"] == "${CAN_INTERFACE:-socketcan}"
     assert services["base_bridge"]["environment"]["CAN_INTERFACE"] == "slcan"
     for name, svc in services.items():
         assert svc.get("restart") == "always", name            # a crash or a docker kill: again
