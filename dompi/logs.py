@@ -34,6 +34,12 @@ class Throttle:
         self._held: dict[str, int] = {}
 
     def warning(self, cause: str, message: str, *, exc_info: bool = False) -> bool:
+        return self.log(logging.WARNING, cause, message, exc_info=exc_info)
+
+    def info(self, cause: str, message: str) -> bool:
+        return self.log(logging.INFO, cause, message)
+
+    def log(self, level: int, cause: str, message: str, *, exc_info: bool = False) -> bool:
         now = time.monotonic()
         last = self._last.get(cause)
         if last is not None and now - last < self._period:
@@ -42,7 +48,7 @@ class Throttle:
         held = self._held.pop(cause, 0)
         suffix = f" ({held} more like this since the last report)" if held else ""
         self._last[cause] = now
-        self._logger.warning("%s%s", message, suffix, exc_info=exc_info)
+        self._logger.log(level, "%s%s", message, suffix, exc_info=exc_info)
         return True
 
 

@@ -19,6 +19,8 @@ import serial
 from dompi.devices import check_can_interface, check_serial_url
 from dompi.logs import DeviceWait, Throttle
 
+TX_TIMEOUTS_TO_WARN = 3      # send timeouts in a row: the adapter stopped reading, not a busy host
+
 from .params import CanParams
 
 
@@ -56,6 +58,7 @@ class BusLink:
         self.opens = 0
         self.open_failures = 0
         self.tx_errors = 0
+        self.tx_timeouts_in_row = 0
         self.rx_errors = 0
 
     @property
@@ -79,6 +82,7 @@ class BusLink:
             return False
         try:
             bus.send(msg, timeout=0.01)
+            self.tx_timeouts_in_row = 0
             return True
         except can.CanError as exc:
             self.tx_errors += 1
@@ -86,9 +90,15 @@ class BusLink:
                 # a write that outran its 10 ms (pyserial also says so when the bytes went out
                 # but the thread was descheduled past the deadline): this frame is lost, the link
                 # is not, and the next command follows within a period; a reopen would stop the
-                # wheels for the firmware's command timeout
-                self._throttle.warning("tx-timeout", f"CAN send timed out on {self.describe}: "
-                                                     f"frame dropped ({self.tx_errors} send errors so far)")
+                # wheels for the firmware's command timeout. One now and then is a busy host
+                # (said at info, counted); several in a row is an adapter that stopped reading.
+                self.tx_timeouts_in_row += 1
+                line = (f"CAN send timed out on {self.describe}: frame dropped "
+                        f"({self.tx_errors} send errors so far)")
+                if self.tx_timeouts_in_row >= TX_TIMEOUTS_TO_WARN:
+                    self._throttle.warning("tx-timeout", line + f", {self.tx_timeouts_in_row} in a row")
+                else:
+                    self._throttle.info("tx-timeout-once", line)
                 return False
             self._throttle.warning("tx", f"CAN send failed on {self.describe}: {exc}")
             self._reopen.set()

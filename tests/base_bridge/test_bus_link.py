@@ -12,7 +12,7 @@ from services.base_bridge.bus_link import BusLink
 from services.base_bridge.params import CanParams
 
 
-def test_a_send_that_times_out_drops_the_frame_and_keeps_the_bus_open(monkeypatch):
+def test_a_send_that_times_out_drops_the_frame_and_keeps_the_bus_open(monkeypatch, caplog):
     # an adapter that takes the connection and then reads nothing: the socket buffers fill and
     # python-can's slcan send (10 ms write timeout) times out, as a stalled adapter makes it
     server = socket.socket()
@@ -22,6 +22,7 @@ def test_a_send_that_times_out_drops_the_frame_and_keeps_the_bus_open(monkeypatc
     monkeypatch.delenv("CAN_INTERFACE", raising=False)
     monkeypatch.delenv("CAN_CHANNEL", raising=False)
     p = CanParams(interface="slcan", channel=f"socket://127.0.0.1:{server.getsockname()[1]}")
+    caplog.set_level(logging.INFO, logger="test")
     link = BusLink(p, logging.getLogger("test"), on_open=lambda: None)
     conn = None
     try:
@@ -35,6 +36,13 @@ def test_a_send_that_times_out_drops_the_frame_and_keeps_the_bus_open(monkeypatc
             sent += 1
         assert link.tx_errors == 1, f"{sent} frames went out and none timed out"
         assert link.is_open and not link._reopen.is_set()     # the link stays, no reopen asked
+        # one is a busy host, said at info; the adapter still not reading: a warning at the third
+        assert [r.levelname for r in caplog.records if "timed out" in r.message] == ["INFO"]
+        for _ in range(2):
+            assert not link.send(msg)
+        assert link.tx_timeouts_in_row == 3
+        assert [r.levelname for r in caplog.records if "timed out" in r.message] == ["INFO", "WARNING"]
+        assert "3 in a row" in caplog.records[-1].message
         conn.close()                                          # the adapter is gone: that is a failure
         conn = None
         for _ in range(200):                                  # once the reset has come back
