@@ -62,8 +62,22 @@ void yaw_filter_update_gyro(yaw_filter_t *f, const chassis_params_t *p, float gy
     update(f, h, gyro_rad_s, p->gyro_noise_rad_s * p->gyro_noise_rad_s);
 }
 
+/* The wheels' rate is a mean over the last speed_window_ms ticks, half a window late: while the
+ * rate changes (each reversal of a turn) it differs from the rate now by about half the change
+ * over the window, which the filter would otherwise learn as gyro bias. That difference is added
+ * to the measurement's variance: a steady turn is measured as before, a changing one barely. */
 void yaw_filter_update_wheels(yaw_filter_t *f, const chassis_params_t *p, float rate_rad_s)
 {
     const float h[3] = {0.0f, 1.0f, 0.0f};
-    update(f, h, rate_rad_s, p->wheel_rate_noise_rad_s * p->wheel_rate_noise_rad_s);
+    uint32_t window = p->speed_window_ms;
+    if (window < 1u) window = 1u;
+    if (window > YAW_RATE_HISTORY) window = YAW_RATE_HISTORY;
+    float lag = 0.0f;
+    if (f->history_len >= window)
+        lag = 0.5f * (f->x[1] - f->rate_history[(f->history_pos + YAW_RATE_HISTORY - window) % YAW_RATE_HISTORY]);
+    float sigma = p->wheel_rate_noise_rad_s;
+    update(f, h, rate_rad_s, sigma * sigma + lag * lag);
+    f->rate_history[f->history_pos] = f->x[1];
+    f->history_pos = (f->history_pos + 1u) % YAW_RATE_HISTORY;
+    if (f->history_len < YAW_RATE_HISTORY) f->history_len++;
 }

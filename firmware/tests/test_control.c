@@ -106,6 +106,39 @@ static void yaw_filter_runs_on_wheels_without_gyro(void)
     CHECK_NEAR(f.x[0], 0.5, 0.03);
 }
 
+static void yaw_filter_keeps_the_bias_through_turn_reversals(void)
+{
+    /* a slalom: ±1.5 rad/s, reversing every 1.2 s through the motors' lag; the gyro reads the
+       rate + 0.01, the wheels the mean rate over the speed window (half a window late) */
+    chassis_params_t p;
+    chassis_default_params(&p);
+    yaw_filter_t f;
+    yaw_filter_init(&f);
+    const double bias = 0.01, tau = p.motor_time_constant_s > 0 ? p.motor_time_constant_s : 0.05;
+    double rate = 0.0, yaw = 0.0, window[64] = {0}, lo = 1.0, hi = -1.0, worst_yaw = 0.0;
+    for (int i = 0; i < 10000; i++) {
+        double target = ((i / 1200) % 2 == 0) ? 1.5 : -1.5;
+        rate += (target - rate) * 0.001 / tau;
+        yaw += rate * 0.001;
+        window[i % p.speed_window_ms] = rate;
+        double mean = 0.0;
+        for (uint32_t k = 0; k < p.speed_window_ms; k++) mean += window[k];
+        mean /= p.speed_window_ms;
+        yaw_filter_predict(&f, &p, 0.001f);
+        yaw_filter_update_gyro(&f, &p, (float)(rate + bias));
+        yaw_filter_update_wheels(&f, &p, (float)mean);
+        if (i >= 3000) {
+            if (f.x[2] < lo) lo = f.x[2];
+            if (f.x[2] > hi) hi = f.x[2];
+            double e = fabs(remainder((double)f.x[0] - yaw, 2.0 * M_PI));
+            if (e > worst_yaw) worst_yaw = e;
+        }
+    }
+    CHECK_NEAR(lo, bias, 0.0015);        /* before: 0.0072 to 0.0129, the window's lag read as bias */
+    CHECK_NEAR(hi, bias, 0.0015);
+    CHECK(worst_yaw < 0.02);
+}
+
 void test_control(void)
 {
     RUN(pid_tracks_a_first_order_plant);
@@ -114,4 +147,5 @@ void test_control(void)
     RUN(odometry_unwraps_the_16_bit_timer);
     RUN(yaw_filter_learns_the_gyro_bias);
     RUN(yaw_filter_runs_on_wheels_without_gyro);
+    RUN(yaw_filter_keeps_the_bias_through_turn_reversals);
 }
