@@ -71,9 +71,9 @@ def test_no_confirmed_moving_track_on_static_structure_while_driving_and_turning
         # cast beams it sent late from where the robot was when it sent them, and the tracker
         # placed scans with a pose guessed ahead of the odometry. With beams cast at their own
         # time and scans waiting for their odometry: 1 drive of 28 (16 of them beside a busy
-        # process), one wall piece placed 0.1-0.2 m off by the odometry's heading (the firmware's
-        # yaw filter takes the encoders' lagging rate as gyro bias at each turn reversal). The
-        # issue's goal is none: still open.
+        # process), one wall piece placed 0.1-0.2 m off by the odometry's heading; with the yaw
+        # filter no longer learning the encoders' lag as gyro bias, still 1 of 12, at the same
+        # place (the south wall past the box's shadow). The issue's goal is none: still open.
         assert len(phantoms) <= 1, f"confirmed moving tracks on static structure: {phantoms}"
         print(f"confirmed movers on structure this drive: {phantoms}")
     finally:
