@@ -440,6 +440,9 @@ def _bench_encounters(bsub) -> None:
     p.add_argument("--safety", default="on", choices=["on", "off"],
                    help="the safety layer between planner and robot (default on, as on the robot)")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
+    p.add_argument("--foresight", action="store_true",
+                   help="judge every contact with blind people: could a robot at the planner's "
+                        "limits that knew their whole future have avoided it (sim/bench/foresight.py)")
     p.add_argument("--out", default="results/encounters", help="output path without extension")
     p.add_argument("--no-plot", action="store_true", help="no figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

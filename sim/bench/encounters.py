@@ -77,6 +77,11 @@ def aggregate(episodes: list[EpisodeResult]) -> list[dict]:
             "response_time_s_max": float(max(responses)) if responses else None,
             "responses": len(responses),
             "safety_limited_pct": _safety_share(eps, SAFETY_LIMITING),
+            "contacts_judged": sum(e.foresight is not None for e in eps),
+            "contacts_unavoidable": sum(bool(e.foresight) and e.foresight["avoidable"] is False
+                                        for e in eps),
+            "contacts_undecided": sum(bool(e.foresight) and e.foresight["avoidable"] is None
+                                      for e in eps),
             "errors": sum(e.outcome == "error" for e in eps),
             "worst_run": worst.run,
             "timing": {"planner_ms_mean": float(steps.mean()) if steps.size else None,
@@ -89,12 +94,21 @@ def _f(v, d=1) -> str:
     return "–" if v is None else f"{v:.{d}f}"
 
 
+def _judged(r: dict) -> str:
+    """'1 of 3 (1 undecided)': the contacts foresight found unavoidable, of those judged."""
+    if not r.get("contacts_judged"):
+        return "–"
+    undecided = f" ({r['contacts_undecided']} undecided)" if r["contacts_undecided"] else ""
+    return f"{r['contacts_unavoidable']} of {r['contacts_judged']}{undecided}"
+
+
 def format_table(rows: list[dict], title: str) -> str:
     out = [f"### {title}", "",
            "| family | runs | success % | active % | passive % | static % | timeout % | "
            "frozen runs % (mean s) | time / free-path time | min gap m (mean / worst) | "
-           "response s (mean / max, n) | safety limits % | ms/step p99 |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "response s (mean / max, n) | safety limits % | ms/step p99 | "
+           "contacts no robot could avoid (judged) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         label = r["family"] + (f" ({r['errors']} errors)" if r["errors"] else "")
         out.append(
@@ -104,7 +118,8 @@ def format_table(rows: list[dict], title: str) -> str:
             f"{_f(r['time_ratio_mean'], 2)} | {_f(r['min_ped_gap_m_mean'], 2)} / "
             f"{_f(r['min_ped_gap_m_worst'], 2)} | {_f(r['response_time_s_mean'], 2)} / "
             f"{_f(r['response_time_s_max'], 2)}, {r['responses']} | "
-            f"{_f(r['safety_limited_pct'])} | {_f(r['timing']['planner_ms_p99'], 2)} |")
+            f"{_f(r['safety_limited_pct'])} | {_f(r['timing']['planner_ms_p99'], 2)} | "
+            f"{_judged(r)} |")
     return "\n".join(out)
 
 
@@ -122,6 +137,28 @@ def plot_worst(episodes: list[EpisodeResult], rows: list[dict], out_stem: str) -
     return written
 
 
+def judge_contacts(episodes: list[EpisodeResult], workers: int, progress: bool) -> None:
+    """Every contact with blind people, judged with foresight (sim/bench/foresight.py): could a
+    robot at the planner's limits, knowing their whole future, have avoided it?"""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from . import foresight
+    from .batch import _progress
+
+    contacts = [e for e in episodes if e.collision_kind in ("active", "passive")
+                and e.meta.get("people") == "blind"]
+    tasks = [(e.source, e.seed, e.run, e.sim_time_s) for e in contacts]
+    if not tasks:
+        return
+    bar = _progress(len(tasks), progress)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        for e, verdict in zip(contacts, pool.map(foresight.judge, tasks)):
+            e.foresight = verdict
+            bar.update(1)
+    bar.close()
+
+
 def run(args) -> int:
     families = args.family or names()
     runs = args.runs or (QUICK_RUNS if args.quick else 50)
@@ -131,6 +168,8 @@ def run(args) -> int:
     keys = [key(f, args.people) for f in families]
     episodes = run_batch(keys, [planner], runs, seed, workers, args.tracks,
                          progress=not args.no_progress, safety=args.safety == "on", keep_all=True)
+    if args.foresight:
+        judge_contacts(episodes, workers, not args.no_progress)
     rows = aggregate(episodes)
     title = (f"{planner}, {args.people} people, tracks: {args.tracks}, safety layer {args.safety}, "
              f"{args.split} split (batch seed {seed}), {runs} runs per family")
@@ -141,7 +180,7 @@ def run(args) -> int:
     out.with_suffix(".md").write_text(table + "\n")
     command = {"family": families, "runs": runs, "split": args.split, "seed": seed,
                "people": args.people, "tracks": args.tracks, "planner": planner,
-               "safety": args.safety}
+               "safety": args.safety, "foresight": args.foresight}
     out.with_suffix(".json").write_text(to_json(episodes, rows, command))
     figures = [] if args.no_plot else plot_worst(episodes, rows, str(out))
     print(f"\nwrote {out.with_suffix('.md')}, {out.with_suffix('.json')}"

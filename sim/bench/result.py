@@ -51,6 +51,7 @@ class EpisodeResult:
     safety_layer: bool = False
     source: str = ""                           # the scenario's name or file, to draw it again
     meta: dict = field(default_factory=dict)   # the episode's drawn parameters (encounters)
+    foresight: dict | None = None              # a contact judged: could it be avoided? (foresight.py)
     error: str | None = None
     traceback: str | None = None
 
