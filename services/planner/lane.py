@@ -27,6 +27,12 @@ import numpy as np
 
 NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
 
+
+def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
+    """Behind the robot and walking its way: slowing down only lets them reach it sooner."""
+    behind = (tr.x - x) * along[0] + (tr.y - y) * along[1] < 0.0
+    return behind and tr.vx * along[0] + tr.vy * along[1] > 0.0
+
 class LaneShift:
     def __init__(self, params, half_width_m: float):
         self.p = params
@@ -117,7 +123,10 @@ class LaneShift:
         none does. None (no cap) without anyone near. (Leaving people along the path out of it,
         as the side is theirs, was tried on the dev split: more contacts in groups.)"""
         p = self.p
-        near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
+        along = pts[min(1, len(pts) - 1)] - pts[0]
+        along = along / max(float(np.hypot(*along)), 1e-9)
+        near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
+                and not _catching_up(t, x, y, along)]
         if not near or not p.paces_mps:
             return None
         for pace in sorted(p.paces_mps, reverse=True):

@@ -147,3 +147,17 @@ def test_someone_who_will_cross_the_path_later_slows_the_robot_a_side_step_does_
     la = lane()
     shift(la, along)
     assert la.offset != 0.0 and la.pace == 0.8, "the side step leaves them room: full speed"
+
+
+def test_someone_faster_from_behind_never_slows_the_robot():
+    # 1.2 m behind, 0.5 m to the side, at 1.3 m/s: slowing down only lets them reach it sooner
+    # (the dev split's `overtaken` runs were walked into at the pace's 0.3 m/s); the same
+    # person ahead, walking towards the robot on that line, still sets a pace
+    behind = [Track(id=1, x=-1.2, y=0.5, vx=1.3, vy=0.0, radius=0.28, confirmed=True)]
+    ls = lane()
+    shift(ls, behind)
+    assert ls.pace is None
+    ahead = [Track(id=1, x=2.5, y=0.5, vx=-1.3, vy=0.0, radius=0.28, confirmed=True)]
+    la = lane(max_offset_m=0.0)
+    shift(la, ahead)
+    assert la.pace is not None and la.pace < 0.8
