@@ -294,7 +294,8 @@ safety:                           # the layer between the planner and CAN (dompi
     max_position_growth_m: 0.3
     margin_full_speed_mps: 0.5    # the margin to a person grows to margin_m by this speed
     escape_horizon_s: 1.5         # walking into the robot even if it stops: moving away that
-                                  # puts the contact off within this passes (else stop)
+                                  # puts the contact off within this passes (else stop),
+    escape_room_m: 0.05           # or that, kept up, leaves this much more room than standing
 
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)

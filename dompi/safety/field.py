@@ -200,3 +200,30 @@ def first_contact(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt, 
             elif gap < cg[j] * t:
                 return t
     return INF
+
+
+@njit(cache=True)
+def least_gap(cx, cy, cvx, cvy, cr, v, w, s, latency, beta, hl, hw, dt, until_s):
+    """The smallest gap between the body, moving as :func:`braking_meets_circles` has it (then at
+    rest), and the circles walked on at their velocities, up to ``until_s``; < 0 overlapping.
+    Between two requests someone walks into either way, the one that keeps more room moves away."""
+    t_stop = latency + s / beta
+    n = int(math.ceil(until_s / dt))
+    best = INF
+    for k in range(n + 1):
+        t = k * dt
+        tm = min(t, t_stop)
+        if tm <= latency:
+            p = s * tm
+        else:
+            tb = tm - latency
+            p = s * latency + s * tb - 0.5 * beta * tb * tb
+        bx, by, bth = _pose_at(v, w, p)
+        c, sn = math.cos(bth), math.sin(bth)
+        for j in range(cx.shape[0]):
+            ox, oy = cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by
+            lx, ly = c * ox + sn * oy, -sn * ox + c * oy
+            qx, qy = abs(lx) - hl, abs(ly) - hw
+            gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
+            best = min(best, gap)
+    return best

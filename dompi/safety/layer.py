@@ -253,11 +253,19 @@ class SafetyLayer:
         lo, hi = 0.0, s_max
         if meets(lo):
             # even stopping now, they walk into the robot: a request that puts that contact off
-            # (backing or stepping away from them) is an escape, not a push; anything else stops
+            # (backing or stepping away from them) is an escape, not a push; so is one that,
+            # kept up (slowing to rest over the horizon), keeps more room to everyone than
+            # standing would: one who comes from behind faster than the robot is outrun by
+            # neither, only left by a turn that goes on. Anything else stops.
             horizon = tp.escape_horizon_s
             t_stop = fld.first_contact(*args, v, w, 0.0, lat, beta, hl, hw, step, horizon)
             t_go = fld.first_contact(*args, v, w, s_max, lat, beta, hl, hw, step, horizon)
-            return s_max if t_go > t_stop + step else 0.0
+            if t_go > t_stop + step:
+                return s_max
+            walk = args[:5]
+            kept = fld.least_gap(*walk, v, w, s_max, lat, s_max / horizon, hl, hw, step, horizon)
+            still = fld.least_gap(*walk, v, w, 0.0, lat, beta, hl, hw, step, horizon)
+            return s_max if kept > still + tp.escape_room_m else 0.0
         for _ in range(8):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if not meets(mid) else (lo, mid)

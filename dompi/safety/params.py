@@ -39,6 +39,8 @@ class TrackSource:
     # when they would walk into the robot even if it stopped now, a request that puts the
     # contact off within this horizon (moving away) passes: stopping would only wait for them
     escape_horizon_s: float = param(1.5, gt=0.0)
+    # ... or one that, kept up over that horizon, keeps this much more room than standing
+    escape_room_m: float = param(0.05, ge=0.0)
 
 
 @dataclass(frozen=True)

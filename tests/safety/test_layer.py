@@ -269,3 +269,26 @@ def test_beside_a_person_standing_close_the_robot_may_creep_past_but_not_closer(
     assert fld.braking_meets_circles(np.array([0.0]), np.array([0.58]), np.zeros(1), np.zeros(1),
                                      np.array([0.40]), np.zeros(1), 0.15, 1.0, 1.0, 0.12, 3.0,
                                      0.3, 0.25, 0.02)
+
+
+def test_someone_faster_from_behind_lets_a_turn_away_through_and_stops_a_turn_towards():
+    """A walker 0.75 m behind, 0.4 m to the right, at 1.3 m/s: they walk into the robot even if
+    it stops, and neither braking nor the robot's top speed outruns them. Turning away and
+    driving on keeps more room than standing (the escape the dev split's `overtaken` runs
+    needed: the layer used to stop it); turning towards them keeps less, and stops."""
+    room = wall_scan(6.0)
+    behind = person(-0.75, -0.4, 1.3, 0.0)
+    behind.covariance = np.diag([1e-3, 1e-3, 1e-3, 1e-3])
+    lay = layer()
+    lay.on_scan(room, (0, 0, 0))
+    lay.on_tracks([behind], stamp=100.0)
+    away = lay.limit(0.8, 1.0, now=100.0, pose=(0, 0, 0), velocity=(0.3, 0.5))
+    assert away.action != "stop" and away.v > 0.0
+    for request in ((0.8, -1.0), (0.8, 0.0)):     # towards them, or straight on
+        d = lay.limit(*request, now=100.0, pose=(0, 0, 0), velocity=(0.3, 0.0))
+        assert d.action == "stop" and d.v == 0.0
+    # the kernel: the least gap, standing, is less than turning away and keeping on
+    args = (np.array([-0.75]), np.array([-0.4]), np.array([1.3]), np.zeros(1), np.array([0.45]))
+    still = fld.least_gap(*args, 0.8, 1.0, 0.0, 0.12, 3.0, 0.3, 0.25, 0.02, 1.5)
+    kept = fld.least_gap(*args, 0.8, 1.0, 1.0, 0.12, 1 / 1.5, 0.3, 0.25, 0.02, 1.5)
+    assert kept > still + 0.05
