@@ -129,6 +129,11 @@ planner:
     memory_s: 15.0                # structure out of sight (a box's far face) kept this long for it,
     memory_min_marked_s: 1.0      # once the costmap had it marked this long on end (people pass)
     person_margin_m: 0.3          # cells this close to a tracked person's circle are not structure
+  resume:                         # beyond the paper (resume.py): someone who stopped may walk on
+    enabled: false
+    memory_s: 5.0                 # a stop this long after walking is still a pause
+    walking_speed_mps: 0.4        # faster: their velocity is remembered
+    standing_speed_mps: 0.2       # slower: standing, and predicted walking on as well
   lane:                           # beyond the paper (lane.py): which side of people the path runs
     enabled: false
     lookahead_m: 6.0

@@ -25,6 +25,7 @@ from .params import PlannerParams, load_params
 from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line
 from .replan import Replanner
+from .resume import WalkMemory
 
 
 class MPPIPlanner:
@@ -43,6 +44,7 @@ class MPPIPlanner:
         self.optimizer = Optimizer(params, dynamic)
         self.costmap = LocalCostmap(params.costmap)
         self.lane = None             # built for the footprint of the first observation (_fit)
+        self.resume = WalkMemory(params.resume) if params.resume.enabled else None
         self.replanner = None
         self._footprint = None
         self._scan_stamp = None
@@ -71,6 +73,8 @@ class MPPIPlanner:
         self.last = None
         if self.lane is not None:
             self.lane.reset()
+        if self.resume is not None:
+            self.resume.reset()
         if self.replanner is not None:
             self.replanner.reset()
 
@@ -165,11 +169,13 @@ class MPPIPlanner:
                     self._window = PathWindow(detour, self.params.path.window_points)
             self.last_costmap_ms = (time.perf_counter() - t_map) * 1e3
         o = self.params.optimizer
-        if self.dynamic and obs.tracks:
+        walking_on = self.resume.update(obs.tracks, obs.t) if self.resume is not None else []
+        tracks = [*obs.tracks, *walking_on]
+        if self.dynamic and tracks:
             lead = max(obs.t - (obs.scan.stamp if obs.scan is not None else obs.t), 0.0)
-            centres, radii = predict(obs.tracks, (x, y), lead, o.steps, o.model_dt_s,
+            centres, radii = predict(tracks, (x, y), lead, o.steps, o.model_dt_s,
                                      self.params.dynamic_obstacles)
-            grow, tau = growth(obs.tracks, (x, y), lead, o.steps, o.model_dt_s,
+            grow, tau = growth(tracks, (x, y), lead, o.steps, o.model_dt_s,
                                self.params.dynamic_obstacles)
         else:
             centres = np.zeros((0, o.steps, 2), np.float32)
@@ -189,7 +195,8 @@ class MPPIPlanner:
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
             ahead = self._window.ahead(int(self.params.lane.lookahead_m / self.params.path.spacing_m) + 1)
             window = self.lane.shift(ahead, (x, y), obs.tracks, self.costmap.distance,
-                                     self.costmap.origin, self.costmap.res)[:len(window)]
+                                     self.costmap.origin, self.costmap.res,
+                                     walking_on=walking_on)[:len(window)]
             v_cap = self.lane.pace
         result = self.optimizer.cycle(Scene(
             state=(x, y, th), velocity=obs.velocity, path=window, goal=goal,

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
+WALK_ON_STARTS_S = (0.0, 1.0, 2.0, 3.0, 4.0)   # when someone standing may walk on (resume.py)
 
 
 def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
@@ -47,8 +48,11 @@ class LaneShift:
         self.offset = 0.0
         self.pace = None
 
-    def shift(self, ahead: np.ndarray, pose, tracks, distance, origin, resolution) -> np.ndarray:
-        """The path ahead (N×3, from the point nearest the robot), shifted; same shape."""
+    def shift(self, ahead: np.ndarray, pose, tracks, distance, origin, resolution,
+              walking_on=()) -> np.ndarray:
+        """The path ahead (N×3, from the point nearest the robot), shifted; same shape.
+        ``walking_on``: people standing who may walk on (resume.py), as if they did; they
+        choose the side even when their walk would cross the path: pass behind them."""
         p = self.p
         if len(ahead) < 3:
             return ahead
@@ -58,12 +62,13 @@ class LaneShift:
         h = ahead[:, 2].astype(np.float64)
         near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
                 and not self._crossing(t, xy, h)]
+        walking_on = [t for t in walking_on if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
         keep = s <= p.lookahead_m
-        if not near:
+        if not near and not walking_on:
             self.offset = 0.0
-            self.pace = self._pace(xy[keep], s[keep], tracks, x, y)
+            self.pace = self._pace(xy[keep], s[keep], [*tracks, *walking_on], x, y)
             return ahead
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
@@ -71,6 +76,9 @@ class LaneShift:
         pts = xy[None, keep] + lateral[..., None] * normal[None, keep]                  # C×N×2
         static = self._static_margin(pts, distance, origin, resolution)
         people = self._people_margin(pts, s[keep], near)
+        if walking_on:   # they may walk on at any moment: now, or a second or more from now
+            people = np.minimum(people, self._people_margin(pts, s[keep], walking_on,
+                                                            starts=WALK_ON_STARTS_S))
         margin = np.minimum(static, people)
         free = margin >= 0.0
         # what a side costs: how far it is from the path, how far the robot must go to get
@@ -86,7 +94,7 @@ class LaneShift:
         else:
             best = int(np.argmax(static - switch))
         self.offset = float(self.candidates[best])
-        self.pace = self._pace(pts[best], s[keep], tracks, x, y)
+        self.pace = self._pace(pts[best], s[keep], [*tracks, *walking_on], x, y)
         self.last_margin = margin
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best, 0], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
@@ -134,9 +142,11 @@ class LaneShift:
                 return float(pace)
         return float(min(p.paces_mps))
 
-    def _people_margin(self, pts, s, tracks, speed: float | None = None) -> np.ndarray:
+    def _people_margin(self, pts, s, tracks, speed: float | None = None,
+                       starts=(0.0,)) -> np.ndarray:
         """Per candidate: the least room to any person when the robot passes each point, at
-        ``speed`` (default plan_speed_mps)."""
+        ``speed`` (default plan_speed_mps); each person walks from now, or standing until each
+        of ``starts`` (s) and walking from then."""
         p = self.p
         t_at = s / (speed or p.plan_speed_mps)                                     # N
         offsets = np.linspace(-p.time_window_s, p.time_window_s, 5)
@@ -146,8 +156,10 @@ class LaneShift:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps
             vx, vy = (tr.vx, tr.vy) if moving else (0.0, 0.0)
             need = tr.radius + self.half_width + (p.moving_clearance_m if moving else p.standing_clearance_m)
-            px = tr.x + vx * tau                                                    # N×J
-            py = tr.y + vy * tau
-            d = np.hypot(pts[..., 0, None] - px[None], pts[..., 1, None] - py[None])  # C×N×J
-            worst = np.minimum(worst, d.min(axis=(1, 2)) - need)
+            for start in starts:
+                walked = np.maximum(tau - start, 0.0)
+                px = tr.x + vx * walked                                             # N×J
+                py = tr.y + vy * walked
+                d = np.hypot(pts[..., 0, None] - px[None], pts[..., 1, None] - py[None])  # C×N×J
+                worst = np.minimum(worst, d.min(axis=(1, 2)) - need)
         return worst

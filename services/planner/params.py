@@ -42,6 +42,16 @@ class OptimizerParams:
 
 
 @dataclass(frozen=True)
+class ResumeParams:
+    """Someone who stopped mid-walk may walk on (resume.py); off in the paper's form."""
+
+    enabled: bool = param(False)
+    memory_s: float = param(5.0, gt=0.0)              # a stop this long after walking is still a pause
+    walking_speed_mps: float = param(0.4, gt=0.0)     # faster: the velocity remembered
+    standing_speed_mps: float = param(0.2, gt=0.0)    # slower: standing, maybe walking on
+
+
+@dataclass(frozen=True)
 class LaneParams:
     """Which side of people the reference path runs (lane.py); off in the paper's form."""
 
@@ -185,6 +195,7 @@ PlannerParams = make_dataclass("PlannerParams", [
     ("path", PathParams, param(PathParams())),
     ("replan", ReplanParams, param(ReplanParams())),
     ("lane", LaneParams, param(LaneParams())),
+    ("resume", ResumeParams, param(ResumeParams())),
     ("service", ServiceParams, param(ServiceParams())),
     ("dwa", DWAParams, param(DWAParams())),
     ("mpc", MPCParams, param(MPCParams())),

@@ -19,9 +19,10 @@ VARIANTS = {
     "do_mppi_long_plus": {"optimizer": {"samples": 1200, "steps": 50},
                           "dynamic_obstacles": {"safety_band_m": 1.0, "covariance_growth": True}},
     # long_plus, and the encounters the paper does not test (issue 13): contacts cost the steps
-    # left and the closing speed, growth and band scale with speed, escape manoeuvres sampled.
+    # left and the closing speed, growth and band scale with speed, escape manoeuvres sampled,
+    # the lane and the pace, someone who stopped predicted walking on as well.
     "do_mppi_yield": {"optimizer": {"samples": 1200, "steps": 50, "escape_samples": True},
-                      "lane": {"enabled": True},
+                      "lane": {"enabled": True}, "resume": {"enabled": True},
                       "dynamic_obstacles": {"safety_band_m": 1.0, "covariance_growth": True,
                                             "collision_until_end": True,
                                             "contact_speed_steps": 20.0, "depth_steps": 10.0,

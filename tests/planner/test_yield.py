@@ -161,3 +161,27 @@ def test_someone_faster_from_behind_never_slows_the_robot():
     la = lane(max_offset_m=0.0)
     shift(la, ahead)
     assert la.pace is not None and la.pace < 0.8
+
+
+def test_someone_who_stopped_mid_walk_is_also_predicted_walking_on_and_passed_behind():
+    from services.planner.params import ResumeParams
+    from services.planner.resume import WalkMemory
+
+    memory = WalkMemory(ResumeParams(enabled=True))
+    walking = Track(id=7, x=4.0, y=1.0, vx=0.0, vy=-0.9, radius=0.25, confirmed=True)
+    assert memory.update([walking], t=10.0) == [], "walking: their own prediction is enough"
+    stopped = Track(id=7, x=4.0, y=0.05, vx=0.0, vy=0.0, radius=0.25, confirmed=True)
+    on = memory.update([stopped], t=11.0)
+    assert len(on) == 1 and (on[0].x, on[0].y, on[0].vx, on[0].vy) == (4.0, 0.05, 0.0, -0.9)
+    assert memory.update([stopped], t=16.5) == [], "stood 6.5 s after walking: standing now"
+    never = Track(id=8, x=4.0, y=0.05, vx=0.0, vy=0.0, radius=0.25, confirmed=True)
+    assert WalkMemory(ResumeParams(enabled=True)).update([never], t=1.0) == []
+    # the lane: alone, someone standing on the path is passed on either side; walking on
+    # towards −y, they are passed on the side they came from (+y), behind them
+    ls = lane()
+    shift(ls, [stopped])
+    alone = ls.offset
+    lb = lane()
+    lb.shift(straight_line((0.0, 0.0, 0.0), (10.0, 0.0), 0.05)[:121], (0.0, 0.0), [stopped],
+             np.full((200, 400), 5.0, np.float32), (-2.0, -5.0), 0.05, walking_on=on)
+    assert alone != 0.0 and lb.offset > 0.0
