@@ -149,6 +149,8 @@ planner:
     static_clearance_m: 0.10
     travel_cost: 0.5              # per m the robot must move sideways to a side
     switch_cost: 0.3              # per m the chosen side moves from last cycle's
+    turn_deg: [45.0, 90.0]        # for the pace: someone walking towards the robot may turn this far
+    turn_starts_s: [0.0, 1.0, 2.0, 3.0]   # towards the path, now or this many seconds from now
   dwa:                            # baseline, tuned on `static`, then frozen
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
     v_samples: 11

@@ -27,6 +27,7 @@ import numpy as np
 
 NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
 WALK_ON_STARTS_S = (0.0, 1.0, 2.0, 3.0, 4.0)   # when someone standing may walk on (resume.py)
+SETTLED_M = 0.3      # the robot this near the side chosen is on it
 
 
 def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
@@ -68,7 +69,7 @@ class LaneShift:
         keep = s <= p.lookahead_m
         if not near and not walking_on:
             self.offset = 0.0
-            self.pace = self._pace(xy[keep], s[keep], [*tracks, *walking_on], x, y)
+            self.pace = self._pace(xy[keep], s[keep], [*tracks, *walking_on], x, y, h[0])
             return ahead
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
@@ -94,7 +95,10 @@ class LaneShift:
         else:
             best = int(np.argmax(static - switch))
         self.offset = float(self.candidates[best])
-        self.pace = self._pace(pts[best], s[keep], [*tracks, *walking_on], x, y)
+        # someone walking towards the robot may turn across its path: passed slowly, once the
+        # robot is on its side; getting there slowly would only leave it in a group's way
+        settled = abs(e0 - self.offset) <= SETTLED_M
+        self.pace = self._pace(pts[best], s[keep], [*tracks, *walking_on], x, y, h[0], settled)
         self.last_margin = margin
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best, 0], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
@@ -125,28 +129,30 @@ class LaneShift:
         d = np.where(inside, distance[np.clip(r, 0, n_r - 1), np.clip(c, 0, n_c - 1)], np.inf)
         return d.min(axis=1) - (self.half_width + self.p.static_clearance_m)
 
-    def _pace(self, pts, s, tracks, x, y) -> float | None:
+    def _pace(self, pts, s, tracks, x, y, heading: float, turns: bool = True) -> float | None:
         """The top speed for this cycle: the fastest of the paces at which the chosen path
         meets nobody (crossers included) when the robot would be at each point; the slowest if
         none does. None (no cap) without anyone near. (Leaving people along the path out of it,
         as the side is theirs, was tried on the dev split: more contacts in groups.)"""
         p = self.p
-        along = pts[min(1, len(pts) - 1)] - pts[0]
-        along = along / max(float(np.hypot(*along)), 1e-9)
+        along = np.array([math.cos(heading), math.sin(heading)])   # the path's, not the ramp's
         near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
                 and not _catching_up(t, x, y, along)]
         if not near or not p.paces_mps:
             return None
         for pace in sorted(p.paces_mps, reverse=True):
-            if self._people_margin(pts[None], s, near, speed=pace)[0] >= 0.0:
+            if self._people_margin(pts[None], s, near, speed=pace,
+                                   along=along if turns else None)[0] >= 0.0:
                 return float(pace)
         return float(min(p.paces_mps))
 
     def _people_margin(self, pts, s, tracks, speed: float | None = None,
-                       starts=(0.0,)) -> np.ndarray:
+                       starts=(0.0,), along=None) -> np.ndarray:
         """Per candidate: the least room to any person when the robot passes each point, at
         ``speed`` (default plan_speed_mps); each person walks from now, or standing until each
-        of ``starts`` (s) and walking from then."""
+        of ``starts`` (s) and walking from then. With ``along`` (the path's direction), someone
+        walking towards the robot may also turn towards the path by each of ``turn_deg``, now or
+        at each of ``turn_starts_s``."""
         p = self.p
         t_at = s / (speed or p.plan_speed_mps)                                     # N
         offsets = np.linspace(-p.time_window_s, p.time_window_s, 5)
@@ -156,10 +162,32 @@ class LaneShift:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps
             vx, vy = (tr.vx, tr.vy) if moving else (0.0, 0.0)
             need = tr.radius + self.half_width + (p.moving_clearance_m if moving else p.standing_clearance_m)
-            for start in starts:
-                walked = np.maximum(tau - start, 0.0)
-                px = tr.x + vx * walked                                             # N×J
-                py = tr.y + vy * walked
+            futures = [((0.0, 0.0), (vx, vy), start) for start in starts]
+            if along is not None and moving:
+                futures += [((vx, vy), turned, start) for turned in self._turns(tr, pts[0, 0], along)
+                            for start in p.turn_starts_s]
+            for before, after, start in futures:
+                first = np.minimum(tau, start)
+                then = np.maximum(tau - start, 0.0)
+                px = tr.x + before[0] * first + after[0] * then                    # N×J
+                py = tr.y + before[1] * first + after[1] * then
                 d = np.hypot(pts[..., 0, None] - px[None], pts[..., 1, None] - py[None])  # C×N×J
                 worst = np.minimum(worst, d.min(axis=(1, 2)) - need)
         return worst
+
+    def _turns(self, tr, origin, along) -> list[tuple[float, float]]:
+        """The velocities of someone ahead walking towards the robot (within 45° of head-on)
+        turned towards the path by each of ``turn_deg``; none for anyone else."""
+        ax, ay = float(along[0]), float(along[1])
+        rx, ry = tr.x - float(origin[0]), tr.y - float(origin[1])
+        speed = math.hypot(tr.vx, tr.vy)
+        if rx * ax + ry * ay <= 0.0 or tr.vx * ax + tr.vy * ay > -speed * math.cos(math.pi / 4):
+            return []
+        lateral = -ay * rx + ax * ry          # > 0: left of the path; walking towards the robot,
+        sign = 1.0 if lateral > 0.0 else -1.0   # they turn to it by turning left, and the reverse
+        out = []
+        for deg in self.p.turn_deg:
+            a = sign * math.radians(deg)
+            c, s = math.cos(a), math.sin(a)
+            out.append((c * tr.vx - s * tr.vy, s * tr.vx + c * tr.vy))
+        return out

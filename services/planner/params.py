@@ -69,11 +69,18 @@ class LaneParams:
     static_clearance_m: float = param(0.10, ge=0.0)
     travel_cost: float = param(0.5, ge=0.0)           # per metre the robot must move sideways
     switch_cost: float = param(0.3, ge=0.0)           # per metre the chosen offset moves
+    turn_deg: list[float] = param([45.0, 90.0])       # someone walking towards the robot may turn so
+    turn_starts_s: list[float] = param([0.0, 1.0, 2.0, 3.0])   # far towards the path, then
 
     def __post_init__(self):
         bad = [v for v in self.paces_mps if not (math.isfinite(v) and v > 0.0)]
         if bad:
             raise ConfigError(f"planner.lane.paces_mps: every pace must be a finite speed > 0 (got {bad[0]!r})")
+        for key, values, ok in (("turn_deg", self.turn_deg, lambda v: 0.0 < v <= 180.0),
+                                ("turn_starts_s", self.turn_starts_s, lambda v: v >= 0.0)):
+            bad = [v for v in values if not (math.isfinite(v) and ok(v))]
+            if bad:
+                raise ConfigError(f"planner.lane.{key}: {bad[0]!r} is out of range")
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from dompi.msgs import Track
 from services.planner.lane import LaneShift
@@ -144,9 +145,31 @@ def test_someone_who_will_cross_the_path_later_slows_the_robot_a_side_step_does_
     assert ls.offset == 0.0, "no side to choose for someone crossing: wait for them"
     assert ls.pace is not None and ls.pace < 0.8
     along = [Track(id=1, x=5.0, y=0.2, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
-    la = lane()
+    la = lane(turn_deg=[])
     shift(la, along)
     assert la.offset != 0.0 and la.pace == 0.8, "the side step leaves them room: full speed"
+
+
+def test_someone_walking_towards_the_robot_may_turn_across_its_path_so_it_passes_slowly():
+    # the same walker, 0.2 m off the path, 5 m ahead: the side step leaves room to them as they
+    # walk, not if they turn towards the path (the dev split's `turning` runs): once the robot
+    # is on its side, a slower pace; getting there, none (slow, it would be left in a group's
+    # way); walking away from the robot, they set none
+    towards = [Track(id=1, x=5.0, y=0.2, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    ls = lane()
+    shift(ls, towards)
+    side = ls.offset
+    assert side < -0.5 and ls.pace == 0.8, "on the way to its side: at speed"
+    shift(ls, towards, pose=(0.0, side))
+    assert ls.offset == pytest.approx(side, abs=0.15) and ls.pace is not None and ls.pace < 0.8
+    away = [Track(id=1, x=5.0, y=0.2, vx=1.0, vy=0.0, radius=0.25, confirmed=True)]
+    la = lane()
+    shift(la, away)
+    shift(la, away, pose=(0.0, la.offset))
+    assert la.pace == 0.8
+    turns = lane()._turns(towards[0], (0.0, 0.0), np.array([1.0, 0.0]))
+    assert np.allclose(turns, [(-math.sqrt(0.5), -math.sqrt(0.5)), (0.0, -1.0)], atol=1e-9), \
+        "turned towards the path: left of it, they turn to −y"
 
 
 def test_someone_faster_from_behind_never_slows_the_robot():
