@@ -13,7 +13,8 @@ Actions, strongest last:
   largest speed along the same curvature whose field is clear (Nav2 ``approach``, sized from
   braking instead of a fixed time);
 - ``stop``: nothing along the requested motion is safe, or the robot's present motion cannot
-  stop before a return;
+  stop before a return; where the requested speed alone, straight, is safe, that is sent
+  instead (``approach``, "straight only"), so a robot that stopped facing a wall can back off;
 - ``no_scan``: no valid scan within the timeout (stop, or creep if configured).
 """
 
@@ -222,8 +223,33 @@ class SafetyLayer:
                 action, trigger = "slowdown", self._point(xs, ys, i_free)
                 reason = f"return {self._dist(trigger):.2f} m away in the warning field"
         if s <= 1e-3 and action == "approach":
+            line = self._speed_alone(xs, ys, v, w, lat, pose, now)
+            if line > 1e-3:
+                return Decision(v * line, 0.0, "approach", f"{reason}; straight only",
+                                requested=req, free_time_s=t_free, trigger=trigger)
             action, s = "stop", 0.0
         return Decision(v * s, w * s, action, reason, requested=req, free_time_s=t_free, trigger=trigger)
+
+    def _speed_alone(self, xs, ys, v, w, lat, pose, now):
+        """Where nothing along the requested arc is safe: its speed alone, straight, as far as
+        that is safe (0: not at all). A robot that stopped facing a wall and asks to back off
+        turning, which swings a corner at it, may still back off straight, and turn after:
+        refused the arc for good, it would stand there for good."""
+        if abs(v) < fld.STILL or abs(w) < fld.STILL:
+            return 0.0
+        t_line, _ = fld.free_time(xs, ys, v, 0.0, self.hl, self.hw, self.p.margin_m)
+        beta = self._beta(v, 0.0)
+        scale = fld.largest_scale(t_line, lat, beta)
+        return self._people_scale(v, 0.0, scale, beta, pose, now) if scale > 1e-3 else 0.0
+        for pv, pw, which in ((0.0, w, "the turn"), (v, 0.0, "the speed")):
+            t_part, _ = fld.free_time(xs, ys, pv, pw, self.hl, self.hw, self.p.margin_m)
+            beta = self._beta(pv, pw)
+            scale = fld.largest_scale(t_part, lat, beta)
+            if scale > 1e-3:
+                scale = self._people_scale(pv, pw, scale, beta, pose, now)
+            if scale > 1e-3:
+                return pv * scale, pw * scale, which
+        return None
 
     def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,

@@ -81,7 +81,9 @@ def test_braking_from_the_returned_command_never_reaches_a_return(pts, v, w, str
     sx, sy = lay.points((0.0, 0.0, 0.0))
     d = lay.limit(v, w, now=100.05, pose=(0.0, 0.0, 0.0))
     assert abs(d.v) <= abs(v) + 1e-12 and abs(d.w) <= abs(w) + 1e-12
-    if abs(v) > 1e-9 and abs(d.v) > 1e-9:   # the curvature is kept
+    if d.reason.endswith("straight only"):   # the arc refused, its speed alone allowed
+        assert d.w == 0.0 and d.v * v > 0.0
+    elif abs(v) > 1e-9 and abs(d.v) > 1e-9:   # the curvature is kept
         assert d.w / d.v == pytest.approx(w / v, rel=1e-9, abs=1e-9)
     assert brake_and_check(sx, sy, d.v, d.w, p) >= m - 1e-6
 
@@ -133,6 +135,18 @@ def test_a_return_inside_the_margin_blocks_going_at_it_not_going_away():
     assert lay.limit(0.5, 0.0, now=100.05, pose=(0, 0, 0)).action == "stop"
     d = lay.limit(-0.3, 0.0, now=100.05, pose=(0, 0, 0))
     assert d.v == pytest.approx(-0.3) and d.action == "clear"
+
+
+def test_facing_a_wall_a_refused_arc_still_lets_its_speed_through_straight():
+    # 8 cm off the bumper (dev split, `head_on` in a corridor: the robot stopped facing the wall,
+    # asked to back off turning, was refused for good, and timed out): backing off turning
+    # swings a corner at the wall, backing off straight does not: that is sent
+    lay = layer()
+    lay.on_scan(wall_scan(0.38), (0, 0, 0))
+    d = lay.limit(-0.1, 0.9, now=100.05, pose=(0, 0, 0))
+    assert (d.action, d.v, d.w) == ("approach", -0.1, 0.0) and d.reason.endswith("straight only")
+    d = lay.limit(0.3, 0.9, now=100.05, pose=(0, 0, 0))
+    assert (d.action, d.v, d.w) == ("stop", 0.0, 0.0), "forward is at the wall, turning or not"
 
 
 def test_the_present_motion_counts_when_the_request_is_slower_than_the_robot():
