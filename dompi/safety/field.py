@@ -154,6 +154,29 @@ def _pose_at(v, w, p):
 
 
 @njit(cache=True)
+def _braking_pose(v, w, s, latency, beta, t_stop, t):
+    """The body at time t along (v, ω) × s: on for the latency, then braking at beta to rest at
+    t_stop; its position and the cosine and sine of its heading."""
+    tm = min(t, t_stop)
+    if tm <= latency:
+        p = s * tm
+    else:
+        tb = tm - latency
+        p = s * latency + s * tb - 0.5 * beta * tb * tb
+    bx, by, bth = _pose_at(v, w, p)
+    return bx, by, math.cos(bth), math.sin(bth)
+
+
+@njit(cache=True)
+def _circle_gap(ox, oy, c, sn, hl, hw, r):
+    """Signed gap from the body (heading cosine c, sine sn) to a circle of radius r whose centre
+    is (ox, oy) from the body's centre; < 0 overlapping."""
+    lx, ly = c * ox + sn * oy, -sn * ox + c * oy
+    qx, qy = abs(lx) - hl, abs(ly) - hw
+    return math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - r
+
+
+@njit(cache=True)
 def braking_meets_circles(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt):
     """Does the body, at s times (v, ω) for ``latency`` and then braking at β to rest, touch a
     circle (centre moving at constant velocity, robot frame at t = 0; radius cr growing by cg per
@@ -173,26 +196,15 @@ def first_contact(cx, cy, cvx, cvy, cr, cg, v, w, s, latency, beta, hl, hw, dt, 
     # the body still counts as deeper.
     inside = np.zeros(cx.shape[0])
     for j in range(cx.shape[0]):
-        qx, qy = abs(cx[j]) - hl, abs(cy[j]) - hw
-        g0 = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
+        g0 = _circle_gap(cx[j], cy[j], 1.0, 0.0, hl, hw, cr[j])
         inside[j] = g0 if g0 < cg[j] * t_stop else INF
     n_rest = int(math.ceil(max(rest_s - t_stop, 0.0) / dt))
     for k in range(n + 1 + n_rest):
         t = k * dt if k <= n else t_stop + (k - n) * dt
         t = min(t, max(t_stop, rest_s))
-        tm = min(t, t_stop)
-        if tm <= latency:
-            p = s * tm
-        else:
-            tb = tm - latency
-            p = s * latency + s * tb - 0.5 * beta * tb * tb
-        bx, by, bth = _pose_at(v, w, p)
-        c, sn = math.cos(bth), math.sin(bth)
+        bx, by, c, sn = _braking_pose(v, w, s, latency, beta, t_stop, t)
         for j in range(cx.shape[0]):
-            ox, oy = cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by
-            lx, ly = c * ox + sn * oy, -sn * ox + c * oy
-            qx, qy = abs(lx) - hl, abs(ly) - hw
-            gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
+            gap = _circle_gap(cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by, c, sn, hl, hw, cr[j])
             if inside[j] < INF:
                 if gap < min(inside[j], 0.0) - INSIDE_TOLERANCE_M or (
                         inside[j] >= 0.0 and gap < inside[j] - INSIDE_TOLERANCE_M and gap < cg[j] * t):
@@ -212,18 +224,8 @@ def least_gap(cx, cy, cvx, cvy, cr, v, w, s, latency, beta, hl, hw, dt, until_s)
     best = INF
     for k in range(n + 1):
         t = k * dt
-        tm = min(t, t_stop)
-        if tm <= latency:
-            p = s * tm
-        else:
-            tb = tm - latency
-            p = s * latency + s * tb - 0.5 * beta * tb * tb
-        bx, by, bth = _pose_at(v, w, p)
-        c, sn = math.cos(bth), math.sin(bth)
+        bx, by, c, sn = _braking_pose(v, w, s, latency, beta, t_stop, t)
         for j in range(cx.shape[0]):
-            ox, oy = cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by
-            lx, ly = c * ox + sn * oy, -sn * ox + c * oy
-            qx, qy = abs(lx) - hl, abs(ly) - hw
-            gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - cr[j]
+            gap = _circle_gap(cx[j] + cvx[j] * t - bx, cy[j] + cvy[j] * t - by, c, sn, hl, hw, cr[j])
             best = min(best, gap)
     return best
