@@ -1,8 +1,9 @@
 """The service's planner in the encounter suite, as the robot runs it: blind people, the tracker
 on the simulated scan, the safety layer on, eval seeds.
 
-Two runs per family. Never an active contact, in any run: that is the safety promise, and it
-held in every one of the 500 measured eval runs. Reaching the goal is checked on runs the last
+Two runs per family. Never an active contact, in any run: that is the safety promise (it held
+in 499 of the 500 measured eval runs; head_on run 39, not among these, is the one it did not,
+and the README says so). Reaching the goal is checked on runs the last
 measurement (results/encounters.json, committed with the code) says were reached: a regression
 test. The suite itself (dompi bench encounters) is the measure, 50 runs a family, and it
 reports the runs that are not reached (passive contacts, stand-offs) rather than hide them."""
@@ -19,6 +20,9 @@ from sim.bench.encounters import default_planner
 from sim.encounters import EVAL_SEED, key, names
 
 RUNS_PER_FAMILY = 2
+# the first test runs the module's batch (~30 episodes, ~1.5 min on 2 idle cores): a machine twice
+# as slow, or as loaded, must still finish it
+pytestmark = pytest.mark.timeout(600)
 MEASURED = Path(__file__).resolve().parents[2] / "results" / "encounters.json"
 
 
