@@ -241,15 +241,6 @@ class SafetyLayer:
         beta = self._beta(v, 0.0)
         scale = fld.largest_scale(t_line, lat, beta)
         return self._people_scale(v, 0.0, scale, beta, pose, now) if scale > 1e-3 else 0.0
-        for pv, pw, which in ((0.0, w, "the turn"), (v, 0.0, "the speed")):
-            t_part, _ = fld.free_time(xs, ys, pv, pw, self.hl, self.hw, self.p.margin_m)
-            beta = self._beta(pv, pw)
-            scale = fld.largest_scale(t_part, lat, beta)
-            if scale > 1e-3:
-                scale = self._people_scale(pv, pw, scale, beta, pose, now)
-            if scale > 1e-3:
-                return pv * scale, pw * scale, which
-        return None
 
     def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,

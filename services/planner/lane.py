@@ -69,7 +69,7 @@ class LaneShift:
         keep = s <= p.lookahead_m
         if not near and not walking_on:
             self.offset = 0.0
-            self.pace = self._pace(xy[keep], s[keep], [*tracks, *walking_on], x, y, h[0])
+            self.pace = self._pace(xy[keep], s[keep], tracks, x, y, h[0])
             return ahead
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
