@@ -193,7 +193,8 @@ class MPPIPlanner:
             window = self._window.window(x, y)
         v_cap = None
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
-            ahead = self._window.ahead(int(self.params.lane.lookahead_m / self.params.path.spacing_m) + 1)
+            # the path beyond the look-ahead too: where people further along it walk
+            ahead = self._window.ahead(int(self.lane.reach_m / self.params.path.spacing_m) + 1)
             window = self.lane.shift(ahead, (x, y), obs.tracks, self.costmap.distance,
                                      self.costmap.origin, self.costmap.res,
                                      walking_on=walking_on)[:len(window)]

@@ -14,7 +14,10 @@ Only people along the path count for the side (standing, walking towards the rob
 it, coming from behind): one walking across it is passed by waiting. For that, the pace: the
 fastest of ``paces_mps`` at which the chosen path meets nobody, crossers included, caps this
 cycle's speed, so the robot slows for someone who will cross its path 4 s from now, before the
-2.5 s horizon could see them. Like
+2.5 s horizon could see them. Someone walking down the path towards the robot is also
+predicted following it round its bends (``follow_deg``, ``follow_lateral_m``): a constant
+velocity says that one coming round a corner walks on into the wall, and the robot meets them
+on the wrong side. Like
 a driver's lane choice in front of Nav2's controller: the local planner still decides every
 command; this only says which side of the people the path runs.
 """
@@ -42,8 +45,14 @@ class LaneShift:
         self.offset = 0.0
         self.pace = None          # the top speed this cycle (m/s), None for no cap
         self.last_margin = None   # per candidate, the last cycle's room (m): for plots and tests
+        self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
         o = np.arange(0.0, params.max_offset_m + 1e-9, params.step_m)
         self.candidates = np.concatenate([-o[:0:-1], o])   # symmetric, 0 included
+
+    @property
+    def reach_m(self) -> float:
+        """How much path ahead the lane wants: the look-ahead and where people near it walk."""
+        return self.p.lookahead_m + NEAR_EXTRA_M
 
     def reset(self) -> None:
         self.offset = 0.0
@@ -61,10 +70,11 @@ class LaneShift:
         xy = ahead[:, :2].astype(np.float64)
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
         h = ahead[:, 2].astype(np.float64)
+        normal = np.column_stack([-np.sin(h), np.cos(h)])
+        self._route = (xy, s, normal, np.column_stack([np.cos(h), np.sin(h)]))
         near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
                 and not self._crossing(t, xy, h)]
         walking_on = [t for t in walking_on if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
-        normal = np.column_stack([-np.sin(h), np.cos(h)])
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
         keep = s <= p.lookahead_m
         if not near and not walking_on:
@@ -166,14 +176,41 @@ class LaneShift:
             if along is not None and moving:
                 futures += [((vx, vy), turned, start) for turned in self._turns(tr, pts[0, 0], along)
                             for start in p.turn_starts_s]
+            walks = []
             for before, after, start in futures:
                 first = np.minimum(tau, start)
                 then = np.maximum(tau - start, 0.0)
-                px = tr.x + before[0] * first + after[0] * then                    # N×J
-                py = tr.y + before[1] * first + after[1] * then
+                walks.append((tr.x + before[0] * first + after[0] * then,           # N×J
+                              tr.y + before[1] * first + after[1] * then))
+            if moving and tuple(starts) == (0.0,):
+                walks += self._follow(tr, tau)
+            for px, py in walks:
                 d = np.hypot(pts[..., 0, None] - px[None], pts[..., 1, None] - py[None])  # C×N×J
                 worst = np.minimum(worst, d.min(axis=(1, 2)) - need)
         return worst
+
+    def _follow(self, tr, tau) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Someone walking down the path towards the robot (within ``follow_deg`` of head on,
+        ``follow_lateral_m`` of it) walks round its bends, as people walk a corridor: where
+        they are at each of ``tau``, keeping their offset from it. None for anyone else: a
+        constant velocity says that one coming round a corner walks on into the wall."""
+        if self._route is None:
+            return []
+        xy, s, normal, tangent = self._route
+        i = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
+        rel = np.array([tr.x, tr.y]) - xy[i]
+        lateral = float(rel @ normal[i])
+        speed = math.hypot(tr.vx, tr.vy)
+        towards = -(tr.vx * tangent[i, 0] + tr.vy * tangent[i, 1])
+        if s[i] <= 0.0 or abs(lateral) > self.p.follow_lateral_m \
+                or towards < speed * math.cos(math.radians(self.p.follow_deg)):
+            return []
+        at = s[i] + float(rel @ tangent[i]) - speed * tau          # N×J, arc length
+        on = np.maximum(at, 0.0)
+        past = np.minimum(at, 0.0)           # past the robot: on along the first leg, backwards
+        px = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tangent[0, 0]
+        py = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * tangent[0, 1]
+        return [(px, py)]
 
     def _turns(self, tr, origin, along) -> list[tuple[float, float]]:
         """The velocities of someone ahead walking towards the robot (within 45° of head-on)

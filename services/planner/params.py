@@ -71,6 +71,8 @@ class LaneParams:
     switch_cost: float = param(0.3, ge=0.0)           # per metre the chosen offset moves
     turn_deg: list[float] = param([45.0, 90.0])       # someone walking towards the robot may turn so
     turn_starts_s: list[float] = param([0.0, 1.0, 2.0, 3.0])   # far towards the path, then
+    follow_deg: float = param(30.0, ge=0.0, le=90.0)  # walking this near head-on down the path,
+    follow_lateral_m: float = param(1.0, ge=0.0)      # this near it: they may follow its bends
 
     def __post_init__(self):
         bad = [v for v in self.paces_mps if not (math.isfinite(v) and v > 0.0)]

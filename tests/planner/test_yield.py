@@ -208,3 +208,32 @@ def test_someone_who_stopped_mid_walk_is_also_predicted_walking_on_and_passed_be
     lb.shift(straight_line((0.0, 0.0, 0.0), (10.0, 0.0), 0.05)[:121], (0.0, 0.0), [stopped],
              np.full((200, 400), 5.0, np.float32), (-2.0, -5.0), 0.05, walking_on=on)
     assert alone != 0.0 and lb.offset > 0.0
+
+
+def l_route() -> np.ndarray:
+    """5 m east, then 6 m south: the path's points every 5 cm with their headings."""
+    east = np.stack([np.arange(0.0, 5.0, 0.05), np.zeros(100), np.zeros(100)], -1)
+    south = np.stack([np.full(121, 5.0), -np.arange(0.0, 6.01, 0.05), np.full(121, -math.pi / 2)], -1)
+    return np.concatenate([east, south]).astype(np.float32)
+
+
+def test_someone_walking_up_the_route_towards_the_robot_is_predicted_round_its_corner():
+    # 4 m down the second leg, 0.2 m to its left, walking up it at 1 m/s: walking straight on
+    # they cross the end of the first leg long before the robot gets there, and the robot
+    # keeps to its path; following the route round the corner (the dev split's `head_on` run
+    # 5), they walk down the first leg 0.2 m to its left, and the robot steps to the right
+    walker = [Track(id=1, x=5.2, y=-4.0, vx=0.0, vy=1.0, radius=0.25, confirmed=True)]
+    hall = np.full((300, 300), 5.0, np.float32)
+    straight_on = lane(follow_lateral_m=0.0)
+    straight_on.shift(l_route(), (0.0, 0.0), walker, hall, (-5.0, -8.0), 0.05)
+    assert straight_on.offset == 0.0
+    ls = lane()
+    ls.shift(l_route(), (0.0, 0.0), walker, hall, (-5.0, -8.0), 0.05)
+    assert ls.offset <= -0.5
+    # their walk, 2 s and 6 s on: still on the second leg, then on the first at their offset
+    (px, py), = ls._follow(walker[0], np.array([[2.0], [6.0]]))
+    assert (px[0, 0], py[0, 0]) == pytest.approx((5.2, -2.0), abs=0.06)
+    assert (px[1, 0], py[1, 0]) == pytest.approx((3.0, 0.2), abs=0.06)
+    across = [Track(id=1, x=6.3, y=-4.0, vx=0.0, vy=1.0, radius=0.25, confirmed=True)]
+    assert ls._follow(across[0], np.zeros((1, 1))) == [], "1.3 m off the path: not walking it"
+
