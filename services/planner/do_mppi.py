@@ -85,7 +85,7 @@ class MPPIPlanner:
 
     def warm_up(self, footprint) -> None:
         """Plan on made-up scenes that pass every critic's gate (a far goal, the path behind the
-        robot, a crossing and a standing person, every sample blocked), so each compiled kernel
+        robot, a crossing, an oncoming and a standing person, every sample blocked), so each compiled kernel
         is ready before the first real goal: a kernel first met in a live cycle costs 0.3-0.9 s
         of compilation there, with the robot moving."""
         from dompi.msgs import Goal, Scan, Track
@@ -100,6 +100,7 @@ class MPPIPlanner:
         far, near = Goal(x=10.0, y=0.0), Goal(x=0.8, y=0.0, theta=math.pi / 2)
         scenes = [  # (heading, goal, scan, tracks, cycles): path_align waits for the samples to reach
             (0.0, far, open_scan, [person(1, 4.0, 1.0, 0.0, -1.0)], 12),
+            (0.0, far, open_scan, [person(1, 4.0, 0.2, -1.0, 0.0)], 3),
             (math.pi / 2, far, open_scan, [person(1, 1.2, 0.2, 0.0, 0.0)], 3),
             (0.0, far, open_scan, [person(i, 0.6, dy, 0.0, 0.0) for i, dy in enumerate((-0.4, 0.0, 0.4))], 3),
             (0.0, far, boxed, [], 3),

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
 WALK_ON_STARTS_S = (0.0, 1.0, 2.0, 3.0, 4.0)   # when someone standing may walk on (resume.py)
@@ -37,6 +38,41 @@ def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
     """Behind the robot and walking its way: slowing down only lets them reach it sooner."""
     behind = (tr.x - x) * along[0] + (tr.y - y) * along[1] < 0.0
     return behind and tr.vx * along[0] + tr.vy * along[1] > 0.0
+
+@njit(cache=True)
+def _room_along_walks(pts, tau, walks, worst):
+    """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
+    then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
+    second after it; room is the distance at each point and time of ``tau`` (N×J) less need."""
+    n_c, n_n, _ = pts.shape
+    n_j = tau.shape[1]
+    for f in range(walks.shape[0]):
+        x, y, bvx, bvy, avx, avy, start, need = walks[f]
+        for n in range(n_n):
+            for j in range(n_j):
+                t = tau[n, j]
+                first = min(t, start)
+                then = max(t - start, 0.0)
+                px = x + bvx * first + avx * then
+                py = y + bvy * first + avy * then
+                for c in range(n_c):
+                    d = math.hypot(pts[c, n, 0] - px, pts[c, n, 1] - py) - need
+                    if d < worst[c]:
+                        worst[c] = d
+
+
+@njit(cache=True)
+def _room_along_paths(pts, px, py, need, worst):
+    """The same for walks given as positions (W×N×J each) with their needs (W)."""
+    n_c, n_n, _ = pts.shape
+    for f in range(px.shape[0]):
+        for n in range(n_n):
+            for j in range(px.shape[2]):
+                for c in range(n_c):
+                    d = math.hypot(pts[c, n, 0] - px[f, n, j], pts[c, n, 1] - py[f, n, j]) - need[f]
+                    if d < worst[c]:
+                        worst[c] = d
+
 
 class LaneShift:
     def __init__(self, params, half_width_m: float):
@@ -167,26 +203,25 @@ class LaneShift:
         t_at = s / (speed or p.plan_speed_mps)                                     # N
         offsets = np.linspace(-p.time_window_s, p.time_window_s, 5)
         tau = np.maximum(t_at[:, None] + offsets[None], 0.0)                      # N×J
-        worst = np.full(len(pts), np.inf)
+        rows, paths, path_need = [], [], []
         for tr in tracks:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps
             vx, vy = (tr.vx, tr.vy) if moving else (0.0, 0.0)
             need = tr.radius + self.half_width + (p.moving_clearance_m if moving else p.standing_clearance_m)
-            futures = [((0.0, 0.0), (vx, vy), start) for start in starts]
+            rows += [(tr.x, tr.y, 0.0, 0.0, vx, vy, start, need) for start in starts]
             if along is not None and moving:
-                futures += [((vx, vy), turned, start) for turned in self._turns(tr, pts[0, 0], along)
-                            for start in p.turn_starts_s]
-            walks = []
-            for before, after, start in futures:
-                first = np.minimum(tau, start)
-                then = np.maximum(tau - start, 0.0)
-                walks.append((tr.x + before[0] * first + after[0] * then,           # N×J
-                              tr.y + before[1] * first + after[1] * then))
+                rows += [(tr.x, tr.y, vx, vy, tx, ty, start, need)
+                         for tx, ty in self._turns(tr, pts[0, 0], along) for start in p.turn_starts_s]
             if moving and tuple(starts) == (0.0,):
-                walks += self._follow(tr, tau)
-            for px, py in walks:
-                d = np.hypot(pts[..., 0, None] - px[None], pts[..., 1, None] - py[None])  # C×N×J
-                worst = np.minimum(worst, d.min(axis=(1, 2)) - need)
+                for walk in self._follow(tr, tau):
+                    paths.append(walk)
+                    path_need.append(need)
+        worst = np.full(len(pts), np.inf)
+        if rows:
+            _room_along_walks(pts, tau, np.array(rows, dtype=np.float64), worst)
+        if paths:
+            _room_along_paths(pts, np.array([w[0] for w in paths]), np.array([w[1] for w in paths]),
+                              np.array(path_need), worst)
         return worst
 
     def _follow(self, tr, tau) -> list[tuple[np.ndarray, np.ndarray]]:

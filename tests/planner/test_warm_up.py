@@ -24,6 +24,8 @@ PROBE = textwrap.dedent("""
     used |= {"services.planner.costmap", "services.planner.mppi.motion_model",
              "services.planner.mppi.update", "services.planner.mppi.critic_data"}
     planner.warm_up(Footprint())
+    if planner.lane is not None:
+        used.add("services.planner.lane")
     cold = []
     for name in sorted(used):
         module = importlib.import_module(name)
