@@ -32,18 +32,19 @@ def _inside(x, y, x0, x1, h):
 
 
 @njit(cache=True)
-def _deepening(x, y, dx, dy, x0, x1, h):
-    """A point inside [x0, x1] × [-h, h] moving by (dx, dy): does it go further in from its
-    nearest side? (Moving along or out of that side is not deepening.)"""
-    d_front, d_back, d_left, d_right = x1 - x, x - x0, h - y, y + h
-    m = min(d_front, d_back, d_left, d_right)
-    if m == d_front:
-        return dx < 0.0
-    if m == d_back:
-        return dx > 0.0
-    if m == d_left:
-        return dy < 0.0
-    return dy > 0.0
+def _deepening(x, y, dx, dy, hl, hw):
+    """A point in the margin moving by (dx, dy): does it come nearer the body [-hl, hl] ×
+    [-hw, hw] (or, inside it, go further in)? Beside a side, that is moving in across it;
+    beyond a corner, in towards the corner. (The margin is square, the distance round a corner is not: a robot
+    stopped at an angle by a wall, the wall inside its margin's corner, may turn away from it.)"""
+    qx, qy = abs(x) - hl, abs(y) - hw
+    sx = 1.0 if x >= 0.0 else -1.0
+    sy = 1.0 if y >= 0.0 else -1.0
+    if qx > 0.0 and qy > 0.0:
+        return sx * qx * dx + sy * qy * dy < 0.0
+    if qx > qy:
+        return sx * dx < 0.0
+    return sy * dy < 0.0
 
 
 @njit(cache=True)
@@ -88,10 +89,12 @@ def _point_time(x, y, v, w, x0, x1, h, hl, hw):
         if abs(v) < STILL:
             return INF
         dx, dy = -v, 0.0
+    elif abs(v) < STILL and math.hypot(x, y) >= math.hypot(hl, hw) + (x1 - hl):
+        return INF   # turning on the spot: a point beyond the corners' circle and the margin stays so
     else:
         dx, dy = w * (y - v / w), -w * x   # -ω × (p - ICR): the point's velocity relative to the body
     if _inside(x, y, x0, x1, h):
-        if _deepening(x, y, dx, dy, x0, x1, h):
+        if _deepening(x, y, dx, dy, hl, hw):
             return 0.0
         if _inside(x, y, -hl, hl, hw):
             return INF          # inside the body itself and leaving: the body or noise, not an obstacle

@@ -15,6 +15,8 @@ Actions, strongest last:
 - ``stop``: nothing along the requested motion is safe, or the robot's present motion cannot
   stop before a return; where the requested speed alone, straight, is safe, that is sent
   instead (``approach``, "straight only"), so a robot that stopped facing a wall can back off;
+  else where its turn alone, on the spot, is safe, that ("turn only"); the same where the arc
+  is let through only at a crawl slower than ``moving_speed_mps`` (standing, to the robot);
 - ``no_scan``: no valid scan within the timeout (stop, or creep if configured).
 """
 
@@ -222,12 +224,21 @@ class SafetyLayer:
             if action == "clear":
                 action, trigger = "slowdown", self._point(xs, ys, i_free)
                 reason = f"return {self._dist(trigger):.2f} m away in the warning field"
-        if s <= 1e-3 and action == "approach":
+        # the arc refused, or let through only at a crawl that is standing still (slower than
+        # the layer's own line for rest): its speed alone, or its turn alone, where more of
+        # either is safe; else the crawl, or a stop
+        crawl = s * abs(v) < p.moving_speed_mps and s * abs(w) < 2 * p.moving_speed_mps
+        if action == "approach" and (s <= 1e-3 or crawl):
             line = self._speed_alone(xs, ys, v, w, lat, pose, now)
-            if line > 1e-3:
+            if line > max(s, 1e-3):
                 return Decision(v * line, 0.0, "approach", f"{reason}; straight only",
                                 requested=req, free_time_s=t_free, trigger=trigger)
-            action, s = "stop", 0.0
+            turn = self._turn_alone(xs, ys, v, w, lat, pose, now)
+            if turn > max(s, 1e-3):
+                return Decision(0.0, w * turn, "approach", f"{reason}; turn only",
+                                requested=req, free_time_s=t_free, trigger=trigger)
+            if s <= 1e-3:
+                action, s = "stop", 0.0
         return Decision(v * s, w * s, action, reason, requested=req, free_time_s=t_free, trigger=trigger)
 
     def _speed_alone(self, xs, ys, v, w, lat, pose, now):
@@ -241,6 +252,19 @@ class SafetyLayer:
         beta = self._beta(v, 0.0)
         scale = fld.largest_scale(t_line, lat, beta)
         return self._people_scale(v, 0.0, scale, beta, pose, now) if scale > 1e-3 else 0.0
+
+    def _turn_alone(self, xs, ys, v, w, lat, pose, now):
+        """Where neither the arc nor its speed alone is safe: its turn alone, on the spot, as
+        far as that is safe (0: not at all). A robot that stopped at an angle beside a wall,
+        someone walking down the passage towards it, asks to drive on straightening up: the
+        drive swings its front corner into the wall, the turn alone swings its back corner
+        out of their way."""
+        if abs(v) < fld.STILL or abs(w) < fld.STILL:
+            return 0.0
+        t_turn, _ = fld.free_time(xs, ys, 0.0, w, self.hl, self.hw, self.p.margin_m)
+        beta = self._beta(0.0, w)
+        scale = fld.largest_scale(t_turn, lat, beta)
+        return self._people_scale(0.0, w, scale, beta, pose, now) if scale > 1e-3 else 0.0
 
     def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,

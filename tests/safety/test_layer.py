@@ -83,6 +83,8 @@ def test_braking_from_the_returned_command_never_reaches_a_return(pts, v, w, str
     assert abs(d.v) <= abs(v) + 1e-12 and abs(d.w) <= abs(w) + 1e-12
     if d.reason.endswith("straight only"):   # the arc refused, its speed alone allowed
         assert d.w == 0.0 and d.v * v > 0.0
+    elif d.reason.endswith("turn only"):     # the arc and its speed alone refused, its turn not
+        assert d.v == 0.0 and d.w * w > 0.0
     elif abs(v) > 1e-9 and abs(d.v) > 1e-9:   # the curvature is kept
         assert d.w / d.v == pytest.approx(w / v, rel=1e-9, abs=1e-9)
     assert brake_and_check(sx, sy, d.v, d.w, p) >= m - 1e-6
@@ -117,13 +119,13 @@ def test_pure_rotation_stays_allowed_when_it_sweeps_nothing():
     lay = layer()
     lay.on_scan(wall_scan(0.6), (0, 0, 0))   # 0.3 m in front of the bumper
     assert lay.limit(1.0, 0.0, now=100.05, pose=(0, 0, 0)).action == "approach"
-    # the corners, with the margin, sweep a circle of radius 0.53 m; the wall is farther than that
+    # the corners sweep a circle of radius 0.39 m, 0.49 m with the margin; the wall is farther
     d = lay.limit(0.0, 1.0, now=100.05, pose=(0, 0, 0))
     assert (d.action, d.w) == ("clear", 1.0)
-    # a post 5 cm off the bumper, right of centre: turning left swings the front-right corner
+    # a post 12 cm off the bumper, right of centre: turning left swings the front-right corner
     # into it within 0.2 rad (limited, not refused); turning right it is 1 rad away (clear)
     post = layer()
-    post.on_scan(scan_of_points([0.45], [-0.2], fill=6.0), (0, 0, 0))
+    post.on_scan(scan_of_points([0.42], [-0.2], fill=6.0), (0, 0, 0))
     d = post.limit(0.0, 1.5, now=100.05, pose=(0, 0, 0))
     assert d.action == "approach" and 0.0 < d.w < 1.5
     assert post.limit(0.0, -1.5, now=100.05, pose=(0, 0, 0)).action == "clear"
@@ -147,6 +149,52 @@ def test_facing_a_wall_a_refused_arc_still_lets_its_speed_through_straight():
     assert (d.action, d.v, d.w) == ("approach", -0.1, 0.0) and d.reason.endswith("straight only")
     d = lay.limit(0.3, 0.9, now=100.05, pose=(0, 0, 0))
     assert (d.action, d.v, d.w) == ("stop", 0.0, 0.0), "forward is at the wall, turning or not"
+
+
+def test_stopped_at_an_angle_by_a_wall_a_refused_arc_still_lets_its_turn_through():
+    # the dev split's `head_on` run 26, a 2 m corridor: the robot stepped aside and stopped at
+    # 40° to the wall, its margin's corner at the wall; the person walking down the corridor
+    # would clip its back corner. It asks to drive on straightening up: that swings its front
+    # corner into the wall, and so does its speed alone; its turn alone, on the spot, swings
+    # the back corner out of their way and keeps the front one off the wall: that is sent
+    heading = math.radians(40.0)
+    wall_x = np.arange(-2.0, 3.0, 0.01)
+    wx, wy = wall_x, np.full_like(wall_x, 0.52)     # the wall, 0.52 m to the left of the centre
+    c, s = math.cos(heading), math.sin(heading)
+    xs, ys = c * wx + s * wy, -s * wx + c * wy                      # in the robot's frame
+    lay = layer()
+    assert lay.on_scan(scan_of_points(xs, ys, fill=6.0), (0, 0, 0))
+    d = lay.limit(0.3, -0.9, now=100.05, pose=(0, 0, 0))
+    assert (d.action, d.v) == ("approach", 0.0) and d.w == pytest.approx(-0.9), d
+    assert d.reason.endswith("turn only")
+    # driving on straight, or turning in while driving, is at the wall all the same
+    assert lay.limit(0.3, 0.0, now=100.05, pose=(0, 0, 0)).action == "stop"
+    assert lay.limit(0.3, 0.9, now=100.05, pose=(0, 0, 0)).v == 0.0
+    # the kernels: a point in the square margin's corner, beyond the body's corner, is taken
+    # deeper only by a motion towards that corner (not by one in across the nearest side that
+    # leaves it farther from the body); turning on the spot, a point beyond the corners'
+    # circle and the margin is never reached; driving on at it, it is at once
+    hl, hw, m = lay.hl, lay.hw, lay.p.margin_m
+    assert not fld._deepening(0.39, 0.33, -0.30, 0.36, hl, hw)
+    assert fld._deepening(0.39, 0.33, -0.30, -0.36, hl, hw)
+    assert fld._point_time(0.39, 0.33, 0.0, 0.9, -hl - m, hl + m, hw + m, hl, hw) == math.inf
+    assert fld._point_time(0.39, 0.33, 0.3, 0.0, -hl - m, hl + m, hw + m, hl, hw) == 0.0
+
+
+def test_an_arc_let_through_only_at_a_crawl_is_refused_for_its_speed_alone():
+    # the dev split's `overtaking` run 26, at the corner of an L-shaped corridor: a wall behind
+    # and right of the robot, which asks to turn left, driving on; the turn swings its back
+    # corner into the wall, so the arc is let through at 3 cm/s: standing, for 5 s on end.
+    # Straight on, the back corner leaves the wall: that is sent
+    xs = np.arange(-1.2, 0.3, 0.01)
+    ys = -0.148 - 0.261 * (xs + 1.168)
+    lay = layer()
+    assert lay.on_scan(scan_of_points(xs, ys, fill=6.0), (0, 0, 0))
+    d = lay.limit(0.46, 0.74, now=100.05, pose=(0, 0, 0), velocity=(0.02, 0.04))
+    assert (d.action, d.v, d.w) == ("approach", 0.46, 0.0) and d.reason.endswith("straight only")
+    # a turn the other way swings the back corner off the wall: its arc is kept
+    d = lay.limit(0.46, -0.3, now=100.05, pose=(0, 0, 0), velocity=(0.02, 0.04))
+    assert d.w != 0.0 and d.w / d.v == pytest.approx(-0.3 / 0.46)
 
 
 def test_the_present_motion_counts_when_the_request_is_slower_than_the_robot():
