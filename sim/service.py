@@ -20,8 +20,8 @@ from .config import SimConfig
 from .devices.chassis import SimulatedChassis
 from .devices.rplidar import EmulatorParams, RplidarEmulator
 from .devices.serial_endpoint import parse_tcp
+from .encounters import load as load_scenario
 from .realtime import OdomFrame, RealTimeWorld, WorldLidar
-from .scenario import load as load_scenario
 
 
 def serve(device, spec: str) -> str:

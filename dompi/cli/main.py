@@ -458,7 +458,9 @@ def _bench_live(bsub) -> None:
                                     "no map, the service's planner), scored from the sim's ground "
                                     "truth; then the same episodes (same batch seed and runs) in "
                                     "the lockstep simulator. Writes OUT.md, OUT.json and "
-                                    "OUT_run0.png. Scenarios: " + ", ".join(_scenario_names()) + ".")
+                                    "OUT_run0.png. Scenarios: " + ", ".join(_scenario_names()) + "; or an "
+                                    "encounter family as encounter:NAME (encounter:head_on, "
+                                    "encounter:crossing+reactive).")
     p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE",
                    help="default: static same_direction_slow crossing_fast crossing_walk")
     p.add_argument("--runs", type=_positive_int, default=10, help="episodes per scenario (default 10)")

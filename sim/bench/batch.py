@@ -20,7 +20,6 @@ import numpy as np
 
 from dompi.msgs import SAFETY_LIMITING
 
-from ..scenario import load as load_scenario
 from ..config import SimConfig, load_config
 from .episode import run_episode, stream
 from .registry import make_planner, make_tracks
@@ -30,11 +29,9 @@ from .result import EpisodeResult
 @functools.lru_cache(maxsize=64)
 def _scenario(name_or_path: str):
     """A scenario file by name or path, or an encounter family (``encounter:NAME[+reactive]``)."""
-    from ..encounters import PREFIX, from_key
+    from ..encounters import load
 
-    if name_or_path.startswith(PREFIX):
-        return from_key(name_or_path)
-    return load_scenario(name_or_path)
+    return load(name_or_path)
 
 
 def scenario_episode(name_or_path: str, seed: int, run: int):

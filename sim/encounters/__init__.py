@@ -21,6 +21,7 @@ from dompi.errors import UserError
 
 from ..pedestrians import PedestrianSpec
 from ..scenario import Draws, Episode, densify
+from ..scenario import load as load_scenario
 from ..world import StaticWorld
 from .families import BUILDERS, STRAIGHT, Context
 from .layout import draw_layout
@@ -72,6 +73,12 @@ def key(name: str, people: str = "blind") -> str:
 def from_key(text: str) -> Family:
     name, _, people = text[len(PREFIX):].partition("+")
     return Family(name, people or "blind")
+
+
+def load(name_or_path: str):
+    """What the benches and the simulator run: a scenario (a name in sim/scenarios/ or a file)
+    or a family by its key (``encounter:head_on``), drawn the same way by either."""
+    return from_key(name_or_path) if name_or_path.startswith(PREFIX) else load_scenario(name_or_path)
 
 
 def build(family: str, people: str, seed: int, rng: np.random.Generator, label: str) -> Episode:

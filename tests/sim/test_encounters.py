@@ -72,3 +72,23 @@ def test_an_aisle_emergence_is_hidden_until_the_robot_is_close():
                     tracks="none", progress=False)
     late = [e.first_sight_s for e in eps if e.first_sight_s is not None and e.first_sight_s > 1.0]
     assert len(late) >= 5, [e.first_sight_s for e in eps]
+
+
+def test_the_simulator_runs_a_family_as_the_lockstep_bench_draws_it():
+    # `dompi bench live --scenario encounter:head_on` hands the key to the simulator service:
+    # it draws the same episode as the lockstep bench, and refuses an unknown family at start
+    import dataclasses
+
+    from sim.config import load_config
+    from sim.service import describe
+
+    cfg = load_config()
+    cfg = dataclasses.replace(cfg, service=dataclasses.replace(cfg.service, scenario="encounter:head_on",
+                                                                seed=EVAL_SEED, run=3))
+    ep = scenario_episode("encounter:head_on", EVAL_SEED, 3)
+    got = describe(cfg)
+    assert got["scenario"] == "head_on" and got["people"] == len(ep.pedestrians) == 1
+    assert got["timeout_s"] == ep.timeout_s
+    bad = dataclasses.replace(cfg, service=dataclasses.replace(cfg.service, scenario="encounter:head_in"))
+    with pytest.raises(UserError, match="unknown encounter family"):
+        describe(bad)
