@@ -153,6 +153,7 @@ planner:
     turn_starts_s: [0.0, 1.0, 2.0, 3.0]   # towards the path, now or this many seconds from now
     follow_deg: 30.0              # someone walking down the path towards the robot, this near
     follow_lateral_m: 1.0         # head on and this near it, may follow it round its bends
+    wait_for_crossers: false      # someone crossing met even at the slowest pace: pace 0, wait
   dwa:                            # baseline, tuned on `static`, then frozen
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
     v_samples: 11

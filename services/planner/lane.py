@@ -14,10 +14,11 @@ Only people along the path count for the side (standing, walking towards the rob
 it, coming from behind): one walking across it is passed by waiting. For that, the pace: the
 fastest of ``paces_mps`` at which the chosen path meets nobody, crossers included, caps this
 cycle's speed, so the robot slows for someone who will cross its path 4 s from now, before the
-2.5 s horizon could see them. Someone walking down the path towards the robot is also
-predicted following it round its bends (``follow_deg``, ``follow_lateral_m``): a constant
-velocity says that one coming round a corner walks on into the wall, and the robot meets them
-on the wrong side. Like
+2.5 s horizon could see them; with ``wait_for_crossers``, a crosser met even at the slowest pace
+makes it 0: the robot waits (and the planner may back off) instead of creeping into them.
+Someone walking down the path towards the robot is also predicted following it round its bends
+(``follow_deg``, ``follow_lateral_m``): a constant velocity says that one coming round a corner
+walks on into the wall, and the robot meets them on the wrong side. Like
 a driver's lane choice in front of Nav2's controller: the local planner still decides every
 command; this only says which side of the people the path runs.
 """
@@ -82,6 +83,7 @@ class LaneShift:
         self.pace = None          # the top speed this cycle (m/s), None for no cap
         self.last_margin = None   # per candidate, the last cycle's room (m): for plots and tests
         self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
+        self._crossers = []       # this cycle's tracks walking across the path
         o = np.arange(0.0, params.max_offset_m + 1e-9, params.step_m)
         self.candidates = np.concatenate([-o[:0:-1], o])   # symmetric, 0 included
 
@@ -108,8 +110,10 @@ class LaneShift:
         h = ahead[:, 2].astype(np.float64)
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         self._route = (xy, s, normal, np.column_stack([np.cos(h), np.sin(h)]))
-        near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
-                and not self._crossing(t, xy, h)]
+        crossing = [self._crossing(t, xy, h) for t in tracks]
+        self._crossers = [t for t, c in zip(tracks, crossing) if c]
+        near = [t for t, c in zip(tracks, crossing)
+                if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M and not c]
         walking_on = [t for t in walking_on if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
         keep = s <= p.lookahead_m
@@ -190,7 +194,14 @@ class LaneShift:
             if self._people_margin(pts[None], s, near, speed=pace,
                                    along=along if turns else None)[0] >= 0.0:
                 return float(pace)
-        return float(min(p.paces_mps))
+        slowest = float(min(p.paces_mps))
+        if p.wait_for_crossers:
+            # someone walking across meets the robot even at the slowest pace: wait for them
+            # to pass (a crossing group is a wall walking sideways; creeping on walks into it)
+            crossers = [t for t in near if any(t is c for c in self._crossers)]
+            if crossers and self._people_margin(pts[None], s, crossers, speed=slowest)[0] < 0.0:
+                return 0.0
+        return slowest
 
     def _people_margin(self, pts, s, tracks, speed: float | None = None,
                        starts=(0.0,), along=None) -> np.ndarray:

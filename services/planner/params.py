@@ -73,6 +73,7 @@ class LaneParams:
     turn_starts_s: list[float] = param([0.0, 1.0, 2.0, 3.0])   # far towards the path, then
     follow_deg: float = param(30.0, ge=0.0, le=90.0)  # walking this near head-on down the path,
     follow_lateral_m: float = param(1.0, ge=0.0)      # this near it: they may follow its bends
+    wait_for_crossers: bool = param(False)            # a crosser met at the slowest pace: pace 0
 
     def __post_init__(self):
         bad = [v for v in self.paces_mps if not (math.isfinite(v) and v > 0.0)]

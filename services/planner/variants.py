@@ -20,9 +20,12 @@ VARIANTS = {
                           "dynamic_obstacles": {"safety_band_m": 1.0, "covariance_growth": True}},
     # long_plus, and the encounters the paper does not test (issue 13): contacts cost the steps
     # left and the closing speed, growth and band scale with speed, escape manoeuvres sampled,
-    # the lane and the pace, someone who stopped predicted walking on as well.
+    # the lane and the pace (waiting for crossers), someone who stopped predicted walking on as
+    # well, and backing off at up to 0.3 m/s (Nav2 MPPI's vx_min is -0.35) instead of 0.1.
     "do_mppi_yield": {"optimizer": {"samples": 1200, "steps": 50, "escape_samples": True},
-                      "lane": {"enabled": True}, "resume": {"enabled": True},
+                      "limits": {"v_min_mps": -0.3},
+                      "lane": {"enabled": True, "wait_for_crossers": True},
+                      "resume": {"enabled": True},
                       "dynamic_obstacles": {"safety_band_m": 1.0, "covariance_growth": True,
                                             "collision_until_end": True,
                                             "contact_speed_steps": 20.0, "depth_steps": 10.0,

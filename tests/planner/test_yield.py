@@ -237,3 +237,25 @@ def test_someone_walking_up_the_route_towards_the_robot_is_predicted_round_its_c
     across = [Track(id=1, x=6.3, y=-4.0, vx=0.0, vy=1.0, radius=0.25, confirmed=True)]
     assert ls._follow(across[0], np.zeros((1, 1))) == [], "1.3 m off the path: not walking it"
 
+
+def test_a_line_walking_across_the_path_met_even_at_the_slowest_pace_is_waited_for():
+    # the dev split's `group` run 16: five people in a line 1.2 m apart, 3.6 m to the right of
+    # the path, start walking across it at 1.3 m/s, the first of them just ahead of the robot's
+    # front: creeping on at the slowest pace walks into them; with the wait, the pace is 0
+    line = [Track(id=i, x=4.0 + 1.23 * i, y=-3.6, vx=-0.1, vy=1.3, radius=0.28, confirmed=True)
+            for i in range(5)]
+    path = straight_line((3.6, 0.0, 0.0), (14.0, 0.0), 0.05)[:201]
+    hall = np.full((300, 400), 5.0, np.float32)
+
+    def paced(people, **kw):
+        ls = lane(**kw)
+        ls.shift(path, (3.6, 0.0), people, hall, (-2.0, -7.5), 0.05)
+        return ls
+
+    creep = paced(line)
+    assert creep.offset == 0.0 and creep.pace == 0.3
+    assert paced(line, wait_for_crossers=True).pace == 0.0
+    # someone walking down the path is passed at a side, not waited for
+    along = [Track(id=1, x=8.6, y=0.2, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    la = paced(along, wait_for_crossers=True)
+    assert la.offset != 0.0 and la.pace is not None and la.pace > 0.0
