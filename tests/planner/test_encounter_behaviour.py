@@ -2,8 +2,8 @@
 on the simulated scan, the safety layer on, eval seeds.
 
 Two runs per family. Never an active contact, in any run: that is the safety promise (it held
-in 499 of the 500 measured eval runs; head_on run 39, not among these, is the one it did not,
-and the README says so). Reaching the goal is checked on runs the last
+in all 500 eval runs of the last measurement; in the one before, head_on run 39 was an active
+contact). Reaching the goal is checked on runs the last
 measurement (results/encounters.json, committed with the code) says were reached: a regression
 test. The suite itself (dompi bench encounters) is the measure, 50 runs a family, and it
 reports the runs that are not reached (passive contacts, stand-offs) rather than hide them."""
