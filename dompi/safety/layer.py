@@ -229,11 +229,12 @@ class SafetyLayer:
         # either is safe; else the crawl, or a stop
         crawl = s * abs(v) < p.moving_speed_mps and s * abs(w) < 2 * p.moving_speed_mps
         if action == "approach" and (s <= 1e-3 or crawl):
-            line = self._speed_alone(xs, ys, v, w, lat, pose, now)
+            both = abs(v) >= fld.STILL and abs(w) >= fld.STILL
+            line = self._alone(xs, ys, v, 0.0, lat, pose, now) if both else 0.0
             if line > max(s, 1e-3):
                 return Decision(v * line, 0.0, "approach", f"{reason}; straight only",
                                 requested=req, free_time_s=t_free, trigger=trigger)
-            turn = self._turn_alone(xs, ys, v, w, lat, pose, now)
+            turn = self._alone(xs, ys, 0.0, w, lat, pose, now) if both else 0.0
             if turn > max(s, 1e-3):
                 return Decision(0.0, w * turn, "approach", f"{reason}; turn only",
                                 requested=req, free_time_s=t_free, trigger=trigger)
@@ -241,30 +242,17 @@ class SafetyLayer:
                 action, s = "stop", 0.0
         return Decision(v * s, w * s, action, reason, requested=req, free_time_s=t_free, trigger=trigger)
 
-    def _speed_alone(self, xs, ys, v, w, lat, pose, now):
-        """Where nothing along the requested arc is safe: its speed alone, straight, as far as
-        that is safe (0: not at all). A robot that stopped facing a wall and asks to back off
-        turning, which swings a corner at it, may still back off straight, and turn after:
-        refused the arc for good, it would stand there for good."""
-        if abs(v) < fld.STILL or abs(w) < fld.STILL:
-            return 0.0
-        t_line, _ = fld.free_time(xs, ys, v, 0.0, self.hl, self.hw, self.p.margin_m)
-        beta = self._beta(v, 0.0)
-        scale = fld.largest_scale(t_line, lat, beta)
-        return self._people_scale(v, 0.0, scale, beta, pose, now) if scale > 1e-3 else 0.0
-
-    def _turn_alone(self, xs, ys, v, w, lat, pose, now):
-        """Where neither the arc nor its speed alone is safe: its turn alone, on the spot, as
-        far as that is safe (0: not at all). A robot that stopped at an angle beside a wall,
-        someone walking down the passage towards it, asks to drive on straightening up: the
-        drive swings its front corner into the wall, the turn alone swings its back corner
-        out of their way."""
-        if abs(v) < fld.STILL or abs(w) < fld.STILL:
-            return 0.0
-        t_turn, _ = fld.free_time(xs, ys, 0.0, w, self.hl, self.hw, self.p.margin_m)
-        beta = self._beta(0.0, w)
-        scale = fld.largest_scale(t_turn, lat, beta)
-        return self._people_scale(0.0, w, scale, beta, pose, now) if scale > 1e-3 else 0.0
+    def _alone(self, xs, ys, v, w, lat, pose, now):
+        """Where the requested arc is refused: how far its speed alone, straight (w = 0), or
+        its turn alone, on the spot (v = 0), is safe (0: not at all). A robot that stopped
+        facing a wall and asks to back off turning, which swings a corner at it, may still
+        back off straight; one stopped at an angle beside a wall that asks to drive on
+        straightening up may still straighten up on the spot. Refused the arc for good, it
+        would stand there for good."""
+        t_free, _ = fld.free_time(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
+        beta = self._beta(v, w)
+        scale = fld.largest_scale(t_free, lat, beta)
+        return self._people_scale(v, w, scale, beta, pose, now) if scale > 1e-3 else 0.0
 
     def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,

@@ -41,38 +41,35 @@ def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
     return behind and tr.vx * along[0] + tr.vy * along[1] > 0.0
 
 @njit(cache=True)
+def _lower(pts, n, px, py, need, worst):
+    """Lower ``worst`` (per candidate) to the room at path point ``n`` to a body at (px, py)."""
+    for c in range(pts.shape[0]):
+        d = math.hypot(pts[c, n, 0] - px, pts[c, n, 1] - py) - need
+        if d < worst[c]:
+            worst[c] = d
+
+
+@njit(cache=True)
 def _room_along_walks(pts, tau, walks, worst):
     """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
     then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
     second after it; room is the distance at each point and time of ``tau`` (N×J) less need."""
-    n_c, n_n, _ = pts.shape
-    n_j = tau.shape[1]
     for f in range(walks.shape[0]):
         x, y, bvx, bvy, avx, avy, start, need = walks[f]
-        for n in range(n_n):
-            for j in range(n_j):
-                t = tau[n, j]
-                first = min(t, start)
-                then = max(t - start, 0.0)
-                px = x + bvx * first + avx * then
-                py = y + bvy * first + avy * then
-                for c in range(n_c):
-                    d = math.hypot(pts[c, n, 0] - px, pts[c, n, 1] - py) - need
-                    if d < worst[c]:
-                        worst[c] = d
+        for n in range(pts.shape[1]):
+            for j in range(tau.shape[1]):
+                first = min(tau[n, j], start)
+                then = max(tau[n, j] - start, 0.0)
+                _lower(pts, n, x + bvx * first + avx * then, y + bvy * first + avy * then, need, worst)
 
 
 @njit(cache=True)
 def _room_along_paths(pts, px, py, need, worst):
     """The same for walks given as positions (W×N×J each) with their needs (W)."""
-    n_c, n_n, _ = pts.shape
     for f in range(px.shape[0]):
-        for n in range(n_n):
+        for n in range(pts.shape[1]):
             for j in range(px.shape[2]):
-                for c in range(n_c):
-                    d = math.hypot(pts[c, n, 0] - px[f, n, j], pts[c, n, 1] - py[f, n, j]) - need[f]
-                    if d < worst[c]:
-                        worst[c] = d
+                _lower(pts, n, px[f, n, j], py[f, n, j], need[f], worst)
 
 
 class LaneShift:
@@ -83,7 +80,6 @@ class LaneShift:
         self.pace = None          # the top speed this cycle (m/s), None for no cap
         self.last_margin = None   # per candidate, the last cycle's room (m): for plots and tests
         self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
-        self._crossers = []       # this cycle's tracks walking across the path
         o = np.arange(0.0, params.max_offset_m + 1e-9, params.step_m)
         self.candidates = np.concatenate([-o[:0:-1], o])   # symmetric, 0 included
 
@@ -110,16 +106,15 @@ class LaneShift:
         h = ahead[:, 2].astype(np.float64)
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         self._route = (xy, s, normal, np.column_stack([np.cos(h), np.sin(h)]))
-        crossing = [self._crossing(t, xy, h) for t in tracks]
-        self._crossers = [t for t, c in zip(tracks, crossing) if c]
-        near = [t for t, c in zip(tracks, crossing)
-                if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M and not c]
+        within = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
+        crossing = [t for t in within if self._crossing(t, xy, h)]
+        near = [t for t in within if not any(t is c for c in crossing)]
         walking_on = [t for t in walking_on if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
         keep = s <= p.lookahead_m
         if not near and not walking_on:
             self.offset = 0.0
-            self.pace = self._pace(xy[keep], s[keep], tracks, x, y, h[0])
+            self.pace = self._pace(xy[keep], s[keep], tracks, x, y, h[0], crossers=crossing)
             return ahead
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
@@ -148,7 +143,8 @@ class LaneShift:
         # someone walking towards the robot may turn across its path: passed slowly, once the
         # robot is on its side; getting there slowly would only leave it in a group's way
         settled = abs(e0 - self.offset) <= SETTLED_M
-        self.pace = self._pace(pts[best], s[keep], [*tracks, *walking_on], x, y, h[0], settled)
+        self.pace = self._pace(pts[best], s[keep], [*tracks, *walking_on], x, y, h[0], settled,
+                               crossers=crossing)
         self.last_margin = margin
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best, 0], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
@@ -179,7 +175,8 @@ class LaneShift:
         d = np.where(inside, distance[np.clip(r, 0, n_r - 1), np.clip(c, 0, n_c - 1)], np.inf)
         return d.min(axis=1) - (self.half_width + self.p.static_clearance_m)
 
-    def _pace(self, pts, s, tracks, x, y, heading: float, turns: bool = True) -> float | None:
+    def _pace(self, pts, s, tracks, x, y, heading: float, turns: bool = True,
+              crossers=()) -> float | None:
         """The top speed for this cycle: the fastest of the paces at which the chosen path
         meets nobody (crossers included) when the robot would be at each point; the slowest if
         none does. None (no cap) without anyone near. (Leaving people along the path out of it,
@@ -198,7 +195,7 @@ class LaneShift:
         if p.wait_for_crossers:
             # someone walking across meets the robot even at the slowest pace: wait for them
             # to pass (a crossing group is a wall walking sideways; creeping on walks into it)
-            crossers = [t for t in near if any(t is c for c in self._crossers)]
+            crossers = [t for t in near if any(t is c for c in crossers)]
             if crossers and self._people_margin(pts[None], s, crossers, speed=slowest)[0] < 0.0:
                 return 0.0
         return slowest
