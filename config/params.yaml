@@ -60,6 +60,7 @@ planner:
   limits:                         # one set for DO-MPPI, MPPI, DWA and MPC (§2.3; chassis accels)
     v_min_mps: -0.1
     v_max_mps: 0.8
+    evading_v_min_mps: -0.1       # while every sample meets someone, back off up to this fast
     w_max_rps: 1.0
     accel_mps2: 1.5
     yaw_accel_rps2: 3.0

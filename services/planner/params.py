@@ -23,9 +23,15 @@ class LimitsParams:
 
     v_min_mps: float = param(-0.1)
     v_max_mps: float = param(0.8, gt=0.0)
+    evading_v_min_mps: float = param(-0.1, le=0.0)    # backing out of someone's way: as fast as this
     w_max_rps: float = param(1.0, gt=0.0)
     accel_mps2: float = param(1.5, gt=0.0)
     yaw_accel_rps2: float = param(3.0, gt=0.0)
+
+    @property
+    def reverse_mps(self) -> float:
+        """The fastest backing any cycle allows: v_min_mps, or evading_v_min_mps where lower."""
+        return min(self.v_min_mps, self.evading_v_min_mps)
 
 
 @dataclass(frozen=True)

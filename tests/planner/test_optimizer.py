@@ -108,3 +108,22 @@ def test_noise_stream_is_the_same_with_or_without_the_thread(background):
         return [cycle(opt).v for _ in range(3)]
 
     assert commands(background) == commands(False)
+
+
+def test_the_robot_backs_off_fast_only_while_every_sample_meets_someone():
+    K = 64
+    p = params(optimizer={"samples": K, "steps": 12, "v_std_mps": 1.0},
+               limits={"v_min_mps": -0.1, "evading_v_min_mps": -0.3})
+    opt = Optimizer(p, dynamic=False)
+    opt.reset(np.random.default_rng(5), background_noise=False)
+    calm, met = FixedCosts(np.zeros(K)), FixedCosts(np.full(K, p.optimizer.collision_cost))
+    slowest = []
+    for critic in (calm, met, met, calm, calm):
+        opt.critics = [critic]
+        r = cycle(opt, velocity=(-0.1, 0.0))
+        slowest.append(float(opt.controls[:, :, 0].min()))
+    assert r.status == "ok"
+    # the first cycle backs off at most at v_min; the one after every sample met someone (the
+    # second) did not yet know; the third may back off at 0.3 m/s; calm again, 0.1 m/s
+    assert slowest[0] >= -0.1 - 1e-6 and slowest[1] >= -0.1 - 1e-6
+    assert slowest[2] < -0.25 and slowest[4] >= -0.1 - 1e-6

@@ -94,6 +94,7 @@ class Optimizer:
         self.headings = np.zeros((K, T, 2), dtype=np.float32)
         self.noise: NoiseGenerator | None = None
         self.v_max = self.lim.v_max_mps   # this cycle's top speed
+        self.v_min = self.lim.v_min_mps   # and its fastest backing (faster while evading)
         self._evading = False             # the last cycle found every sample meeting someone
         self.escapes = self._escapes() if o.escape_samples else None
         self.reset(np.random.default_rng(0))
@@ -112,7 +113,7 @@ class Optimizer:
                  kernel=rollout) -> None:
         o, lim = self.o, self.lim
         kernel(state, float(velocity[0]), float(velocity[1]), nominal, noise, o.model_dt_s,
-               lim.v_min_mps, self.v_max, lim.w_max_rps, lim.accel_mps2, lim.yaw_accel_rps2,
+               self.v_min, self.v_max, lim.w_max_rps, lim.accel_mps2, lim.yaw_accel_rps2,
                controls, trajectories, headings)
 
     def _escapes(self) -> np.ndarray:
@@ -121,7 +122,7 @@ class Optimizer:
         perturbations of a nominal that drives on towards a person rarely contain them. (Always
         sampled, they made the robot dither between turning left and right near the goal.)"""
         lim, T = self.lim, self.o.steps
-        seqs = [(0.0, 0.0), (lim.v_min_mps, 0.0)]
+        seqs = [(0.0, 0.0), (lim.reverse_mps, 0.0)]
         for v in (0.25 * lim.v_max_mps, 0.5 * lim.v_max_mps):
             for w in (0.5 * lim.w_max_rps, lim.w_max_rps):
                 seqs += [(v, w), (v, -w)]
@@ -151,10 +152,13 @@ class Optimizer:
         return result
 
     def _sample(self, scene: Scene) -> np.ndarray:
-        """This cycle's noise; once every sample met someone, the escapes among them."""
+        """This cycle's limits and noise; once every sample met someone, the escapes among them
+        and backing off as fast as ``evading_v_min_mps`` (only then: near a goal, fast backing
+        made the robot overshoot and crawl back)."""
         o = self.o
         lim = self.lim.v_max_mps
         self.v_max = lim if scene.v_cap is None else min(max(scene.v_cap, 0.0), lim)
+        self.v_min = self.lim.reverse_mps if self._evading else self.lim.v_min_mps
         eps = self.noise.take()
         if o.escape_samples and len(scene.obstacles) and self._evading:
             esc = self.escapes
@@ -176,6 +180,10 @@ class Optimizer:
         """Control cost, weights, the update, smoothing, the command and the warm start."""
         o = self.o
         costs = data.costs
+        # Every sample meeting a person is no reason to stop in their way: the weights still
+        # prefer the samples that meet them least and latest, which is the evasive manoeuvre.
+        # (Judged before the control cost, which may be negative.)
+        evading = bool(costs.min() >= o.collision_cost)
         if o.gamma > 0:
             control_cost(costs, self.nominal, eps, o.gamma, 1.0 / o.v_std_mps**2, 1.0 / o.w_std_rps**2)
         keep = min(keep_samples, len(costs))
@@ -189,13 +197,11 @@ class Optimizer:
                                self.trajectories[best].copy(), costs[best].astype(np.float32))
         nominal = self.nominal + weighted_noise(mppi_weights(costs, o.temperature), eps)
         nominal = self._smooth(nominal)
-        nominal[:, 0] = np.clip(nominal[:, 0], self.lim.v_min_mps, self.v_max)
+        nominal[:, 0] = np.clip(nominal[:, 0], self.v_min, self.v_max)
         nominal[:, 1] = np.clip(nominal[:, 1], -self.lim.w_max_rps, self.lim.w_max_rps)
         v, w = float(nominal[0, 0]), float(nominal[0, 1])
-        # Every sample meeting a person is no reason to stop in their way: the weights still
-        # prefer the samples that meet them least and latest, which is the evasive manoeuvre.
-        status = (Status.EVADING if costs.min() >= o.collision_cost else Status.OK).value
-        self._evading = status == Status.EVADING.value   # escapes join the samples from the next cycle
+        status = (Status.EVADING if evading else Status.OK).value
+        self._evading = evading   # escapes and fast backing join the samples from the next cycle
         optimal = self._optimal_rollout(scene.state, scene.velocity, nominal)
         samples = self.trajectories[best].copy()
         self.history = np.vstack([self.history[1:], nominal[:1]])

@@ -2,7 +2,8 @@
 
 The motion model already clips every sample to the optimizer's limits, so with equal limits this
 costs nothing; it bites when the critic's limits are tighter than the model's (e.g. a speed limit
-zone) and keeps the paper's term explicit: weight × Σ_t excess·Δt.
+zone) and keeps the paper's term explicit: weight × Σ_t excess·Δt. Its backing limit is the
+fastest any cycle allows (``LimitsParams.reverse_mps``): the model holds each cycle to its own.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ class ConstraintCritic(Critic):
     def __init__(self, params, planner=None, limits=None):
         super().__init__(params)
         lim = limits if limits is not None else planner.limits
-        self.v_min, self.v_max, self.w_max = lim.v_min_mps, lim.v_max_mps, lim.w_max_rps
+        self.v_min, self.v_max, self.w_max = lim.reverse_mps, lim.v_max_mps, lim.w_max_rps
 
     def score(self, data) -> None:
         _score(data.controls, data.dt, self.v_min, self.v_max, self.w_max, self.p.weight, data.costs)
