@@ -138,9 +138,12 @@ planner:
   lane:                           # beyond the paper (lane.py): which side of people the path runs
     enabled: false
     lookahead_m: 6.0
-    max_offset_m: 3.0
-    step_m: 0.1
+    max_offset_m: 4.0
+    step_m: 0.1                   # up to fine_within_m, then twice as coarse
+    fine_within_m: 2.0
     max_slope: 1.0                # sideways m per m along the path
+    steep_slope: 3.0              # tried where no side is free at max_slope (a group too near),
+    steep_speed_mps: 0.8          # at plan_speed_mps, then at this speed
     plan_speed_mps: 0.6           # the robot is at each point of the path then,
     time_window_s: 1.0            # give or take this
     paces_mps: [0.8, 0.6, 0.45, 0.3]   # top speeds tried on the chosen side; the slowest if none is free

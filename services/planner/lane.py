@@ -5,10 +5,12 @@ path turns the pull into a pull towards them, and a 2.5 s horizon is too short t
 round a group walking abreast: the robot stops in their way. So before each cycle the path ahead
 (``lookahead_m``) is tried at lateral offsets, each ramping in from where the robot is now at
 most ``max_slope`` m sideways per metre, and checked against the map (the costmap's distance
-field) and against every track walked on at constant velocity to when the robot would be there
-(± ``time_window_s``). The critics get the free offset nearest the path, with a cost on switching
-sides; if none is free, the one with the most room to people among those the map leaves room
-for. Without people near, the path is as given.
+field) and against every track walked on at constant velocity to when the robot, driving that
+candidate's own length, would be there (± ``time_window_s``). The critics get the free offset
+nearest the path, with a cost on switching sides. Where none is free (a group abreast too near
+to go round gently), the offsets are tried ramping in at ``steep_slope``, then driven at
+``steep_speed_mps`` with no pace to slow it; if none is free either, the one with the most room
+to people among those the map leaves room for. Without people near, the path is as given.
 
 Only people along the path count for the side (standing, walking towards the robot or ahead of
 it, coming from behind): one walking across it is passed by waiting. For that, the pace: the
@@ -40,36 +42,46 @@ def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
     behind = (tr.x - x) * along[0] + (tr.y - y) * along[1] < 0.0
     return behind and tr.vx * along[0] + tr.vy * along[1] > 0.0
 
+
 @njit(cache=True)
-def _lower(pts, n, px, py, need, worst):
-    """Lower ``worst`` (per candidate) to the room at path point ``n`` to a body at (px, py)."""
-    for c in range(pts.shape[0]):
-        d = math.hypot(pts[c, n, 0] - px, pts[c, n, 1] - py) - need
-        if d < worst[c]:
-            worst[c] = d
+def _lower(pts, c, n, px, py, need, worst):
+    """Lower candidate ``c``'s ``worst`` to the room at its point ``n`` to a body at (px, py)."""
+    d = math.hypot(pts[c, n, 0] - px, pts[c, n, 1] - py) - need
+    if d < worst[c]:
+        worst[c] = d
 
 
 @njit(cache=True)
 def _room_along_walks(pts, tau, walks, worst):
     """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
     then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
-    second after it; room is the distance at each point and time of ``tau`` (N×J) less need."""
+    second after it; room is the distance at each point (C×N) and time of ``tau`` (C×N×J)
+    less need."""
     for f in range(walks.shape[0]):
         x, y, bvx, bvy, avx, avy, start, need = walks[f]
-        for n in range(pts.shape[1]):
-            for j in range(tau.shape[1]):
-                first = min(tau[n, j], start)
-                then = max(tau[n, j] - start, 0.0)
-                _lower(pts, n, x + bvx * first + avx * then, y + bvy * first + avy * then, need, worst)
+        for c in range(pts.shape[0]):
+            for n in range(pts.shape[1]):
+                for j in range(tau.shape[2]):
+                    first = min(tau[c, n, j], start)
+                    then = max(tau[c, n, j] - start, 0.0)
+                    _lower(pts, c, n, x + bvx * first + avx * then, y + bvy * first + avy * then,
+                           need, worst)
 
 
 @njit(cache=True)
 def _room_along_paths(pts, px, py, need, worst):
-    """The same for walks given as positions (W×N×J each) with their needs (W)."""
+    """The same for walks given as positions (W×C×N×J each) with their needs (W)."""
     for f in range(px.shape[0]):
-        for n in range(pts.shape[1]):
-            for j in range(px.shape[2]):
-                _lower(pts, n, px[f, n, j], py[f, n, j], need[f], worst)
+        for c in range(pts.shape[0]):
+            for n in range(pts.shape[1]):
+                for j in range(px.shape[3]):
+                    _lower(pts, c, n, px[f, c, n, j], py[f, c, n, j], need[f], worst)
+
+
+def _arc_length(pts: np.ndarray) -> np.ndarray:
+    """Per candidate (C×N×2), the distance along it to each point: a steep ramp is longer."""
+    d = np.hypot(np.diff(pts[..., 0], axis=1), np.diff(pts[..., 1], axis=1))
+    return np.concatenate([np.zeros((len(pts), 1)), np.cumsum(d, axis=1)], axis=1)
 
 
 class LaneShift:
@@ -78,10 +90,14 @@ class LaneShift:
         self.half_width = half_width_m
         self.offset = 0.0
         self.pace = None          # the top speed this cycle (m/s), None for no cap
-        self.last_margin = None   # per candidate, the last cycle's room (m): for plots and tests
+        self.last_margin = None   # per candidate tried (steep ones after), the room (m): for tests
         self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
-        o = np.arange(0.0, params.max_offset_m + 1e-9, params.step_m)
-        self.candidates = np.concatenate([-o[:0:-1], o])   # symmetric, 0 included
+        # fine near the path (passing someone standing in a passage), twice as coarse further
+        # out (round the end of a group)
+        fine = min(params.fine_within_m, params.max_offset_m)
+        o = np.concatenate([np.arange(0.0, fine + 1e-9, params.step_m),
+                            np.arange(fine + 2 * params.step_m, params.max_offset_m + 1e-9, 2 * params.step_m)])
+        self.candidates = np.round(np.concatenate([-o[:0:-1], o]), 9)   # symmetric, 0 included
 
     @property
     def reach_m(self) -> float:
@@ -114,45 +130,69 @@ class LaneShift:
         keep = s <= p.lookahead_m
         if not near and not walking_on:
             self.offset = 0.0
-            self.pace = self._pace(xy[keep], s[keep], tracks, x, y, h[0], crossers=crossing)
+            self.pace = self._pace(xy[keep], tracks, x, y, h[0], crossers=crossing)
             return ahead
-        o = self.candidates[:, None]
-        ramp = np.maximum(np.abs(o - e0) / p.max_slope, 0.5)
-        lateral = o + (e0 - o) * np.clip(1.0 - s[None, keep] / ramp, 0.0, 1.0)       # C×N
-        pts = xy[None, keep] + lateral[..., None] * normal[None, keep]                  # C×N×2
-        static = self._static_margin(pts, distance, origin, resolution)
-        people = self._people_margin(pts, s[keep], near)
-        if walking_on:   # they may walk on at any moment: now, or a second or more from now
-            people = np.minimum(people, self._people_margin(pts, s[keep], walking_on,
-                                                            starts=WALK_ON_STARTS_S))
-        margin = np.minimum(static, people)
+        args = (xy[keep], s[keep], normal[keep], e0, distance, origin, resolution, near, walking_on)
+        # no side free at the usual slope (a group walking abreast too near to go round
+        # gently): the same sides reached steeply, the robot nearly stepping sideways, and
+        # then as fast as it may drive; where none is free either, the most room of them all
+        tried = [(p.max_slope, p.plan_speed_mps)]
+        if p.steep_slope > p.max_slope:
+            tried += [(p.steep_slope, p.plan_speed_mps), (p.steep_slope, p.steep_speed_mps)]
+        sides = []
+        for slope, speed in tried:
+            sides.append(self._sides(slope, speed, *args))
+            if (np.minimum(sides[-1][2], sides[-1][3]) >= 0.0).any():
+                break
+        ramp, pts, static, people = (np.concatenate(a) for a in zip(*sides))
+        offsets = np.resize(self.candidates, len(ramp))
+        self.last_margin = margin = np.minimum(static, people)
         free = margin >= 0.0
-        # what a side costs: how far it is from the path, how far the robot must go to get
-        # there, and (a little) leaving the side chosen last cycle
-        switch = (p.travel_cost * np.abs(self.candidates - e0)
-                  + p.switch_cost * np.abs(self.candidates - self.offset))
+        switch = p.switch_cost * np.abs(offsets - self.offset)
         if free.any():
-            best = int(np.argmin(np.where(free, np.abs(self.candidates) + switch, np.inf)))
+            # what a side costs: how far it is from the path, how far the robot must go to
+            # get there, and (a little) leaving the side chosen last cycle
+            cost = np.abs(offsets) + p.travel_cost * np.abs(offsets - e0) + switch
+            best = int(np.argmin(np.where(free, cost, np.inf)))
         elif (static >= 0.0).any():
             # no way round with the full clearance: the most room to people where the map
-            # leaves room (walls do not step aside), and not a new side every cycle
+            # leaves room (walls do not step aside), however far (a gap in a group is the
+            # least room of all: a person each side), and not a new side every cycle
             best = int(np.argmax(np.where(static >= 0.0, people - switch, -np.inf)))
         else:
             best = int(np.argmax(static - switch))
-        self.offset = float(self.candidates[best])
+        self.offset = float(offsets[best])
         # someone walking towards the robot may turn across its path: passed slowly, once the
         # robot is on its side; getting there slowly would only leave it in a group's way
         settled = abs(e0 - self.offset) <= SETTLED_M
-        self.pace = self._pace(pts[best], s[keep], [*tracks, *walking_on], x, y, h[0], settled,
-                               crossers=crossing)
-        self.last_margin = margin
-        full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best, 0], 0.0, 1.0)
+        if best >= len(self.candidates):
+            # stepping steeply out of a group's way: slowing down would leave the robot in it
+            # (for those walking across, as ever, the pace)
+            self.pace = self._pace(pts[best], crossing, x, y, h[0], crossers=crossing)
+        else:
+            self.pace = self._pace(pts[best], [*tracks, *walking_on], x, y, h[0], settled,
+                                   crossers=crossing)
+        full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
         out[:, :2] = xy + full[:, None] * normal
         d = np.diff(out[:, :2], axis=0)
         out[:-1, 2] = np.arctan2(d[:, 1], d[:, 0])
         out[-1, 2] = out[-2, 2]
         return out
+
+    def _sides(self, slope, speed, xy, s, normal, e0, distance, origin, resolution, near, walking_on):
+        """Every candidate offset ramped in from the robot's (``e0``) at ``slope``: the ramps'
+        lengths (C), the points (C×N×2), and the room each leaves to the map and to people
+        when the robot drives it at ``speed``."""
+        o = self.candidates[:, None]
+        ramp = np.maximum(np.abs(o - e0) / slope, 0.5)
+        lateral = o + (e0 - o) * np.clip(1.0 - s[None] / ramp, 0.0, 1.0)               # C×N
+        pts = xy[None] + lateral[..., None] * normal[None]                                # C×N×2
+        static = self._static_room(pts, distance, origin, resolution).min(axis=1)
+        people = self._people_margin(pts, near, speed)
+        if walking_on:   # they may walk on at any moment: now, or a second or more from now
+            people = np.minimum(people, self._people_margin(pts, walking_on, speed, starts=WALK_ON_STARTS_S))
+        return ramp[:, 0], pts, static, people
 
     def _crossing(self, tr, xy, h) -> bool:
         """Someone walking across the path (faster sideways than along it, at the path point
@@ -164,18 +204,18 @@ class LaneShift:
         c, s = math.cos(h[i]), math.sin(h[i])
         return abs(-s * tr.vx + c * tr.vy) > abs(c * tr.vx + s * tr.vy)
 
-    def _static_margin(self, pts, distance, origin, resolution) -> np.ndarray:
-        """Per candidate: the least room to the map minus what the body and the margin need."""
+    def _static_room(self, pts, distance, origin, resolution) -> np.ndarray:
+        """At each point (…×2): the room to the map minus what the body and the margin need."""
         if distance is None or origin is None:
-            return np.full(len(pts), np.inf)
+            return np.full(pts.shape[:-1], np.inf)
         n_r, n_c = distance.shape
         c = ((pts[..., 0] - origin[0]) / resolution).astype(np.int64)
         r = ((pts[..., 1] - origin[1]) / resolution).astype(np.int64)
         inside = (r >= 0) & (r < n_r) & (c >= 0) & (c < n_c)
         d = np.where(inside, distance[np.clip(r, 0, n_r - 1), np.clip(c, 0, n_c - 1)], np.inf)
-        return d.min(axis=1) - (self.half_width + self.p.static_clearance_m)
+        return d - (self.half_width + self.p.static_clearance_m)
 
-    def _pace(self, pts, s, tracks, x, y, heading: float, turns: bool = True,
+    def _pace(self, pts, tracks, x, y, heading: float, turns: bool = True,
               crossers=()) -> float | None:
         """The top speed for this cycle: the fastest of the paces at which the chosen path
         meets nobody (crossers included) when the robot would be at each point; the slowest if
@@ -188,29 +228,28 @@ class LaneShift:
         if not near or not p.paces_mps:
             return None
         for pace in sorted(p.paces_mps, reverse=True):
-            if self._people_margin(pts[None], s, near, speed=pace,
-                                   along=along if turns else None)[0] >= 0.0:
+            if self._people_margin(pts[None], near, speed=pace, along=along if turns else None)[0] >= 0.0:
                 return float(pace)
         slowest = float(min(p.paces_mps))
         if p.wait_for_crossers:
             # someone walking across meets the robot even at the slowest pace: wait for them
             # to pass (a crossing group is a wall walking sideways; creeping on walks into it)
             crossers = [t for t in near if any(t is c for c in crossers)]
-            if crossers and self._people_margin(pts[None], s, crossers, speed=slowest)[0] < 0.0:
+            if crossers and self._people_margin(pts[None], crossers, speed=slowest)[0] < 0.0:
                 return 0.0
         return slowest
 
-    def _people_margin(self, pts, s, tracks, speed: float | None = None,
+    def _people_margin(self, pts, tracks, speed: float | None = None,
                        starts=(0.0,), along=None) -> np.ndarray:
-        """Per candidate: the least room to any person when the robot passes each point, at
-        ``speed`` (default plan_speed_mps); each person walks from now, or standing until each
-        of ``starts`` (s) and walking from then. With ``along`` (the path's direction), someone
-        walking towards the robot may also turn towards the path by each of ``turn_deg``, now or
-        at each of ``turn_starts_s``."""
+        """Per candidate (C×N×2): the least room to any person when the robot passes each
+        point, driving along it at ``speed`` (default plan_speed_mps); each person walks from
+        now, or standing until each of ``starts`` (s) and walking from then. With ``along``
+        (the path's direction), someone walking towards the robot may also turn towards the
+        path by each of ``turn_deg``, now or at each of ``turn_starts_s``."""
         p = self.p
-        t_at = s / (speed or p.plan_speed_mps)                                     # N
+        t_at = _arc_length(pts) / (speed or p.plan_speed_mps)                      # C×N
         offsets = np.linspace(-p.time_window_s, p.time_window_s, 5)
-        tau = np.maximum(t_at[:, None] + offsets[None], 0.0)                      # N×J
+        tau = np.maximum(t_at[..., None] + offsets, 0.0)                          # C×N×J
         rows, paths, path_need = [], [], []
         for tr in tracks:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps

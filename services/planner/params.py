@@ -63,9 +63,12 @@ class LaneParams:
 
     enabled: bool = param(False)
     lookahead_m: float = param(6.0, gt=0.0)
-    max_offset_m: float = param(3.0, ge=0.0)
-    step_m: float = param(0.1, gt=0.0)
+    max_offset_m: float = param(4.0, ge=0.0)
+    step_m: float = param(0.1, gt=0.0)                # up to fine_within_m, then twice as coarse
+    fine_within_m: float = param(2.0, ge=0.0)
     max_slope: float = param(1.0, gt=0.0)             # sideways metres per metre along the path
+    steep_slope: float = param(3.0, ge=0.0)           # tried where no side is free at max_slope,
+    steep_speed_mps: float = param(0.8, gt=0.0)       # at plan_speed_mps, then at this speed
     plan_speed_mps: float = param(0.6, gt=0.0)        # when the robot would be at each point
     paces_mps: list[float] = param([0.8, 0.6, 0.45, 0.3])  # candidate top speeds; the slowest if none is free
     time_window_s: float = param(1.0, ge=0.0)         # ± this around it

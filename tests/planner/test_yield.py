@@ -129,6 +129,22 @@ def test_a_person_walking_down_the_path_moves_it_to_one_side_a_group_further():
     assert lg.last_margin.max() >= 0.0
 
 
+def test_a_group_too_near_to_go_round_gently_is_stepped_round_steeply_and_at_speed():
+    # five abreast, 4.8 m wide, 8 m ahead at 1 m/s (the dev split's `group` runs): ramped out
+    # at one metre sideways per metre, the path crosses the outer one's line as they arrive;
+    # ramped out three times as steeply, and driven at 0.8 m/s, it is round them in time
+    group = [Track(id=i, x=8.0, y=y, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)
+             for i, y in enumerate([-2.4, -1.2, 0.0, 1.2, 2.4])]
+    gentle = lane(steep_slope=0.0)
+    shift(gentle, group)
+    assert gentle.last_margin.max() < 0.0, "no side free at the usual slope"
+    ls = lane()
+    out = shift(ls, group)
+    assert abs(ls.offset) >= 3.0 and ls.last_margin.max() >= 0.0
+    assert abs(out[20, 1]) >= 2.5, "nearly three metres sideways within the first metre"
+    assert ls.pace is None, "not slowed down in front of the group"
+
+
 def test_someone_standing_leaves_a_narrow_passage_a_walker_would_not():
     standing = [Track(id=1, x=4.0, y=0.0, vx=0.0, vy=0.0, radius=0.25, confirmed=True)]
     ls = lane()
