@@ -31,10 +31,12 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.ndimage import binary_opening
 
 NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
 WALK_ON_STARTS_S = (0.0, 1.0, 2.0, 3.0, 4.0)   # when someone standing may walk on (resume.py)
 SETTLED_M = 0.3      # the robot this near the side chosen is on it
+WALL_M = 1.0         # structure this long along the path bounds the passage it runs in
 
 
 def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
@@ -132,7 +134,9 @@ class LaneShift:
             self.offset = 0.0
             self.pace = self._pace(xy[keep], tracks, x, y, h[0], crossers=crossing)
             return ahead
-        args = (xy[keep], s[keep], normal[keep], e0, distance, origin, resolution, near, walking_on)
+        corridor = self._corridor(xy[keep], normal[keep], distance, origin, resolution)
+        args = (xy[keep], s[keep], normal[keep], e0, distance, origin, resolution, corridor, near,
+                walking_on)
         # no side free at the usual slope (a group walking abreast too near to go round
         # gently): the same sides reached steeply, the robot nearly stepping sideways, and
         # then as fast as it may drive; where none is free either, the most room of them all
@@ -180,15 +184,21 @@ class LaneShift:
         out[-1, 2] = out[-2, 2]
         return out
 
-    def _sides(self, slope, speed, xy, s, normal, e0, distance, origin, resolution, near, walking_on):
+    def _sides(self, slope, speed, xy, s, normal, e0, distance, origin, resolution, corridor,
+               near, walking_on):
         """Every candidate offset ramped in from the robot's (``e0``) at ``slope``: the ramps'
-        lengths (C), the points (C×N×2), and the room each leaves to the map and to people
-        when the robot drives it at ``speed``."""
+        lengths (C), the points (C×N×2), and the room each leaves to the map (less a metre
+        where it leaves the ``corridor``) and to people when the robot drives it at ``speed``."""
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / slope, 0.5)
         lateral = o + (e0 - o) * np.clip(1.0 - s[None] / ramp, 0.0, 1.0)               # C×N
         pts = xy[None] + lateral[..., None] * normal[None]                                # C×N×2
         static = self._static_room(pts, distance, origin, resolution).min(axis=1)
+        grid = self.candidates
+        i = np.clip(np.searchsorted(grid, lateral), 1, len(grid) - 1)
+        nearest = np.where(lateral - grid[i - 1] < grid[i] - lateral, i - 1, i)
+        inside = corridor[nearest, np.arange(lateral.shape[1])[None]].all(axis=1)
+        static = np.where(inside, static, np.minimum(static, -1.0))
         people = self._people_margin(pts, near, speed)
         if walking_on:   # they may walk on at any moment: now, or a second or more from now
             people = np.minimum(people, self._people_margin(pts, walking_on, speed, starts=WALK_ON_STARTS_S))
@@ -214,6 +224,28 @@ class LaneShift:
         inside = (r >= 0) & (r < n_r) & (c >= 0) & (c < n_c)
         d = np.where(inside, distance[np.clip(r, 0, n_r - 1), np.clip(c, 0, n_c - 1)], np.inf)
         return d - (self.half_width + self.p.static_clearance_m)
+
+    def _corridor(self, xy, normal, distance, origin, resolution) -> np.ndarray:
+        """Per offset of the candidates' grid and path point (C×N): inside the passage the path
+        runs in, reached straight sideways from it without crossing a wall (past a box on the
+        path, either side). A side beyond a shelf row, reached through a gap in it, is not:
+        the path critics could not pull the robot back out of there."""
+        # a wall: within a step of the grid (no face falls between two offsets) for WALL_M on
+        # end along the path; someone standing, or a stray return, is no wall
+        need = self.half_width + self.p.static_clearance_m - self.p.step_m
+        wall = self._static_room(xy[None] + self.candidates[:, None, None] * normal[None],
+                                 distance, origin, resolution) + need < 0.0
+        spacing = float(np.hypot(*(xy[1] - xy[0]))) if len(xy) > 1 else 1.0
+        run = max(int(round(WALL_M / max(spacing, 1e-6))), 1)
+        room = ~binary_opening(wall, structure=np.ones((1, run), bool)) if run < wall.shape[1] else ~wall
+        zero = len(self.candidates) // 2
+        out = np.zeros_like(room)
+        for sl in (slice(zero, None), slice(zero, None, -1)):   # outwards from the path, either way
+            side = room[sl]
+            # a free stretch, then structure: what lies beyond it is another passage
+            ended = np.logical_or.accumulate(np.logical_or.accumulate(side, axis=0) & ~side, axis=0)
+            out[sl] |= side & ~ended
+        return out
 
     def _pace(self, pts, tracks, x, y, heading: float, turns: bool = True,
               crossers=()) -> float | None:

@@ -145,6 +145,31 @@ def test_a_group_too_near_to_go_round_gently_is_stepped_round_steeply_and_at_spe
     assert ls.pace is None, "not slowed down in front of the group"
 
 
+def test_a_side_behind_a_shelf_row_reached_through_a_gap_in_it_is_no_side():
+    # an aisle 2.4 m wide, someone walking down its middle at the robot: no side inside it
+    # leaves the full clearance. A path through a cross-aisle beside the robot, on behind the
+    # shelves, would (the dev split's `head_on` runs 62, 73, 78 went there, and the path
+    # critics never pulled the robot back out): the lane keeps to the aisle
+    from scipy.ndimage import distance_transform_edt
+
+    res, origin = 0.05, (-2.0, -5.0)
+    faces = np.zeros((200, 400), bool)
+    xs = np.arange(400) * res + origin[0]
+    for y in (1.2, -1.2):
+        faces[int(round((y - origin[1]) / res)), :] = True
+    faces[int(round((1.2 - origin[1]) / res)), (xs >= -0.5) & (xs <= 1.5)] = False   # the gap
+    distance = (distance_transform_edt(~faces) * res).astype(np.float32)
+    path = straight_line((0.0, 0.0, 0.0), (10.0, 0.0), 0.05)[:201]
+    towards = [Track(id=1, x=5.0, y=0.0, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    ls = lane()
+    ls.shift(path, (0.0, 0.0), towards, distance, origin, res)
+    assert abs(ls.offset) < 1.2 - 0.25, "inside the aisle"
+    corridor = ls._corridor(path[:121, :2].astype(np.float64), np.array([[0.0, 1.0]] * 121),
+                            distance, origin, res)
+    beyond = int(np.argmin(np.abs(ls.candidates - 2.0)))
+    assert corridor[beyond, 10] and not corridor[beyond, 80], "beside the gap, not past it"
+
+
 def test_someone_standing_leaves_a_narrow_passage_a_walker_would_not():
     standing = [Track(id=1, x=4.0, y=0.0, vx=0.0, vy=0.0, radius=0.25, confirmed=True)]
     ls = lane()
