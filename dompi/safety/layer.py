@@ -294,7 +294,11 @@ class SafetyLayer:
             walk = args[:5]
             kept = fld.least_gap(*walk, v, w, s_max, lat, s_max / horizon, hl, hw, step, horizon)
             still = fld.least_gap(*walk, v, w, 0.0, lat, beta, hl, hw, step, horizon)
-            return s_max if kept > still + tp.escape_room_m else 0.0
+            if kept > still + tp.escape_room_m:
+                return s_max
+            # no sooner and no nearer than standing (someone faster from behind, passing
+            # close): standing would only wait for them, driving on gains time to turn away
+            return s_max if t_go >= t_stop and kept >= still else 0.0
         for _ in range(8):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if not meets(mid) else (lo, mid)

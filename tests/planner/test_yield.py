@@ -64,7 +64,9 @@ def test_the_closing_speed_at_contact_costs_more_the_faster_in():
 
 
 def test_speed_scaled_growth_lets_a_slow_rollout_pass_a_person_a_fast_one_may_not():
-    track = Track(id=1, x=0.0, y=0.9, vx=0.3, vy=0.0, radius=0.25, confirmed=True,
+    # someone walking 0.5 m ahead, 0.9 m to the side; once behind the rollout, they grow no more
+    # than over its reaction time (stopping would not take it out of their way)
+    track = Track(id=1, x=0.5, y=0.9, vx=0.3, vy=0.0, radius=0.25, confirmed=True,
                   covariance=np.diag([0.002, 0.002, 0.04, 0.04]))
     p = DynamicObstaclesParams(covariance_growth=True, max_growth_m=0.5, speed_scaled=True,
                                collision_until_end=True)
@@ -77,6 +79,11 @@ def test_speed_scaled_growth_lets_a_slow_rollout_pass_a_person_a_fast_one_may_no
     flat = DynamicObstaclesParams(covariance_growth=True, max_growth_m=0.5, collision_until_end=True)
     slow_flat, _ = score(flat, [0.1, 0.8], centres, radii)
     assert slow_flat > 100000.0, "with the growth over the whole horizon it collides"
+    behind = Track(id=1, x=-1.0, y=0.9, vx=0.3, vy=0.0, radius=0.25, confirmed=True,
+                   covariance=track.covariance)
+    centres, radii = predict([behind], (0.0, 0.0), 0.0, T, DT, p)
+    grow, tau = growth([behind], (0.0, 0.0), 0.0, T, DT, p)
+    assert score(p, [0.8], centres, radii, grow, tau)[0] < 1000.0, "driving on away from them"
 
 
 def test_a_standing_track_gets_the_standing_padding_and_no_velocity_growth():

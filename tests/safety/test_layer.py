@@ -337,7 +337,9 @@ def test_someone_faster_from_behind_lets_a_turn_away_through_and_stops_a_turn_to
     """A walker 0.75 m behind, 0.4 m to the right, at 1.3 m/s: they walk into the robot even if
     it stops, and neither braking nor the robot's top speed outruns them. Turning away and
     driving on keeps more room than standing (the escape the dev split's `overtaken` runs
-    needed: the layer used to stop it); turning towards them keeps less, and stops."""
+    needed: the layer used to stop it); so does driving straight on, which meets them no
+    sooner and no nearer than standing would (standing only waits to be walked into); turning
+    towards them keeps less, and stops."""
     room = wall_scan(6.0)
     behind = person(-0.75, -0.4, 1.3, 0.0)
     behind.covariance = np.diag([1e-3, 1e-3, 1e-3, 1e-3])
@@ -346,9 +348,10 @@ def test_someone_faster_from_behind_lets_a_turn_away_through_and_stops_a_turn_to
     lay.on_tracks([behind], stamp=100.0)
     away = lay.limit(0.8, 1.0, now=100.0, pose=(0, 0, 0), velocity=(0.3, 0.5))
     assert away.action != "stop" and away.v > 0.0
-    for request in ((0.8, -1.0), (0.8, 0.0)):     # towards them, or straight on
-        d = lay.limit(*request, now=100.0, pose=(0, 0, 0), velocity=(0.3, 0.0))
-        assert d.action == "stop" and d.v == 0.0
+    on = lay.limit(0.8, 0.0, now=100.0, pose=(0, 0, 0), velocity=(0.3, 0.0))
+    assert on.action != "stop" and on.v > 0.0
+    towards = lay.limit(0.8, -1.0, now=100.0, pose=(0, 0, 0), velocity=(0.3, 0.0))
+    assert towards.w == 0.0 and "straight only" in towards.reason, "the turn towards them refused"
     # the kernel: the least gap, standing, is less than turning away and keeping on
     args = (np.array([-0.75]), np.array([-0.4]), np.array([1.3]), np.zeros(1), np.array([0.45]))
     still = fld.least_gap(*args, 0.8, 1.0, 0.0, 0.12, 3.0, 0.3, 0.25, 0.02, 1.5)

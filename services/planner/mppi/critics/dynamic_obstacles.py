@@ -21,7 +21,8 @@ Beyond the paper, for the encounters it does not test (each off in the paper's f
   near miss of the body) beats being walked through.
 - ``speed_scaled``: the radius grows with the track's uncertainty only over the time the rollout
   needs to stop from its speed at that step (reaction + v/decel), since it replans long before
-  the rest; and the soft band shrinks with that speed, as an industrial protective field does,
+  the rest (over the reaction alone for someone behind its motion, whom stopping does not take
+  it away from); and the soft band shrinks with that speed, as an industrial protective field does,
   its cost with the square of it.
   Slowly, the robot may pass a standing person closer; fast, it keeps far.
 """
@@ -134,10 +135,8 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
             c, sn = headings[k, t, 0], headings[k, t, 1]
             v = controls[k, t, 0]
             band_t = band
-            tau_e = 0.0
             soft_scale = 1.0
             if speed_scaled:
-                tau_e = min(taus[t], react_s + abs(v) / decel)
                 soft_scale = max(band_min, min(1.0, abs(v) / full_speed))
                 band_t = band * soft_scale
                 soft_scale *= soft_scale   # the cost as the square: harm grows with v²
@@ -145,16 +144,19 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
             soft = 0.0
             for m in range(M):
                 ox, oy = centres[m, t, 0], centres[m, t, 1]
+                dx, dy = ox - x, oy - y
+                lx, ly = c * dx + sn * dy, -sn * dx + c * dy
                 R = radii[m, t]
                 if speed_scaled:
+                    # stopping shrinks the uncertainty only of someone the motion heads towards:
+                    # driving on from one behind is no longer exposed to them than standing
+                    tau_e = min(taus[t], react_s + (abs(v) if v * lx > 0.0 else 0.0) / decel)
                     R = grow[m, 0] + min(sigmas * math.sqrt(max(grow[m, 1] + grow[m, 2] * tau_e * tau_e, 0.0)),
                                          max_growth)
-                dx, dy = ox - x, oy - y
                 reach = R + circ + band_t
                 if abs(dx) > reach or abs(dy) > reach:
                     continue
                 # signed distance from the obstacle centre to the rectangle's edge
-                lx, ly = c * dx + sn * dy, -sn * dx + c * dy
                 qx, qy = abs(lx) - hl, abs(ly) - hw
                 outside = math.hypot(max(qx, 0.0), max(qy, 0.0))
                 inside = min(max(qx, qy), 0.0)
