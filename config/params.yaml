@@ -123,7 +123,8 @@ planner:
     enabled: true                 # the map did not show (or no map at all) blocks it (replan.py)
     lookahead_m: 3.0              # the path this far ahead must clear the inscribed radius + margin
     min_interval_s: 1.0           # at most one search a second
-    target_margin_m: 0.1          # it rejoins the old path where that clears by this much more
+    target_margin_m: 0.1          # it rejoins the old path where that clears by this much more,
+    target_past_m: 1.0            #   this far past the blockage: behind a box's near face is box
     stall_s: 10.0                 # not this much closer to the goal for this long: status "blocked:"
     progress_m: 0.3
     given_paths: false            # also replan a path the caller gave (the lockstep bench's route)

@@ -121,6 +121,7 @@ class ReplanParams:
     lookahead_m: float = param(3.0, gt=0.0)           # how far ahead the path is checked
     min_interval_s: float = param(1.0, ge=0.0)        # at most one search per this
     target_margin_m: float = param(0.1, ge=0.0)       # the rejoin point clears by this more
+    target_past_m: float = param(1.0, ge=0.0)         # and lies this far past the blockage
     stall_s: float = param(10.0, gt=0.0)              # no progress this long: "blocked"
     progress_m: float = param(0.3, gt=0.0)            # what counts as progress
     given_paths: bool = param(False)                  # also a path the caller gave (the bench's route)

@@ -6,7 +6,8 @@ shut). When the path within ``lookahead_m`` ahead comes closer to a lethal cell 
 than the footprint's inscribed radius plus the margin, the part through the window is planned
 again, on the costmap (Dijkstra over its cells, scipy's compiled graph search, with a premium
 near obstacles so the path keeps to the middle), from the robot to the first point of the old
-path past the blockage that is clear, and joined to the rest of the old path. At most once per
+path that is clear ``target_past_m`` past the blockage (the scan sees only a box's near face, and
+a rejoin just behind that face lies inside the box), and joined to the rest of the old path. At most once per
 ``min_interval_s``. When there is no way round inside the window, or the robot has not come
 ``progress_m`` closer to the goal for ``stall_s``, the planner's status says ``blocked:`` and why.
 """
@@ -125,7 +126,12 @@ class Replanner:
         free = np.flatnonzero(d_rest >= self.clearance_m)
         end = int(free[0]) if len(free) else len(rest)
         clear = np.flatnonzero(inside & (d_rest >= self.clearance_m + self.p.target_margin_m))
-        past = clear[clear >= end]
+        # the scan shows only an obstacle's near face: a rejoin just behind it may lie inside it,
+        # and a search to there goes round whichever side is still unseen, so rejoin further on
+        # (or, the window ending first, at the last clear point in it)
+        past = clear[clear >= end + int(round(self.p.target_past_m / self.spacing_m))]
+        if not len(past):
+            past = clear[clear >= end][-1:]
         if not len(past):
             where = rest[0]
             self.blocked = Status.BLOCKED.says(f"the path is shut at ({where[0]:.1f}, {where[1]:.1f}) "

@@ -53,10 +53,37 @@ def test_a_box_on_the_line_gets_a_detour_that_clears_it_and_rejoins_the_line():
     assert clearance_along(cm, new).min() >= CLEARANCE - cm.res    # the detour keeps clear
     assert np.hypot(*(new[0, :2] - [0.0, 0.0])) < 0.1                # from the robot
     assert np.allclose(new[-1, :2], [10.0, 0.0])                      # to the same goal
-    far = new[new[:, 0] > 3.5]
-    assert np.abs(far[:, 1]).max() < 1e-6                             # back on the line past it
+    # back on the line past it, target_past_m on from where the line clears the box
+    far = new[new[:, 0] > 2.5 + CLEARANCE + P.replan.target_margin_m + P.replan.target_past_m + 0.1]
+    assert len(far) and np.abs(far[:, 1]).max() < 1e-6
     assert rp.check(0.5, line, 0, (0.0, 0.0, 0.0), cm) is None        # at most once a second
     assert rp.check(2.0, new, 0, (0.0, 0.0, 0.0), cm) is None         # the detour is not blocked
+
+
+def test_a_box_seen_by_its_near_face_is_rejoined_past_its_depth_and_kept_to_one_side():
+    """The scan shows a box's near face only, and behind it looks free: a detour rejoining the
+    line just behind the face runs into the box, and once its side is seen the search to a
+    point behind the face goes round the side still unseen: the robot turns back. Rejoined
+    ``target_past_m`` past the blockage, the detour keeps the side it took."""
+    face = (1.5, -0.4, 1.55, 0.6)                       # nearer its lower end: round below
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    first = rp.check(0.0, line, 0, (0.0, 0.0, 0.0), costmap_with(box=face))
+    assert first is not None and rp.blocked is None
+    off = np.flatnonzero(np.abs(first[:, 1]) > 1e-3)
+    rejoin = first[off[-1] + 1, 0]                             # back on the line from here
+    assert rejoin >= 1.55 + CLEARANCE + P.replan.target_past_m - 0.1
+    # on its way round, below the box, the robot sees its lower side as well
+    k = int(np.argmin(np.hypot(first[:, 0] - 1.0, first[:, 1] + 0.7)))
+    pose = (float(first[k, 0]), float(first[k, 1]), 0.0)
+    seen = costmap_with(box=face)
+    more = costmap_with(box=(1.5, -0.45, 2.5, -0.4))
+    seen.marks |= more.marks
+    seen.distance = np.minimum(seen.distance, more.distance)
+    again = rp.check(2.0, first, k, pose, seen)
+    path = first[k:] if again is None else again
+    over = path[(path[:, 0] > 1.4) & (path[:, 0] < 2.6)]
+    assert len(over) and over[:, 1].max() < -0.4               # round the box below, still
 
 
 def test_a_person_in_the_costmap_is_no_reason_to_replan():
