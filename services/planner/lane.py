@@ -135,18 +135,20 @@ class LaneShift:
             self.pace = self._pace(xy[keep], tracks, x, y, h[0], crossers=crossing)
             return ahead
         corridor = self._corridor(xy[keep], normal[keep], distance, origin, resolution)
-        args = (xy[keep], s[keep], normal[keep], e0, distance, origin, resolution, corridor, near,
-                walking_on)
+        args = (xy[keep], s[keep], normal[keep], e0, distance, origin, resolution, corridor)
         # no side free at the usual slope (a group walking abreast too near to go round
         # gently): the same sides reached steeply, the robot nearly stepping sideways, and
         # then as fast as it may drive; where none is free either, the most room of them all
         tried = [(p.max_slope, p.plan_speed_mps)]
         if p.steep_slope > p.max_slope:
             tried += [(p.steep_slope, p.plan_speed_mps), (p.steep_slope, p.steep_speed_mps)]
-        sides = []
+        sides, geometry = [], {}
         for slope, speed in tried:
-            sides.append(self._sides(slope, speed, *args))
-            if (np.minimum(sides[-1][2], sides[-1][3]) >= 0.0).any():
+            if slope not in geometry:    # the steep sides at either speed are the same sides
+                geometry[slope] = self._sides(slope, *args)
+            ramp, pts, static = geometry[slope]
+            sides.append((ramp, pts, static, self._room_to_people(pts, near, walking_on, speed)))
+            if (np.minimum(static, sides[-1][3]) >= 0.0).any():
                 break
         ramp, pts, static, people = (np.concatenate(a) for a in zip(*sides))
         offsets = np.resize(self.candidates, len(ramp))
@@ -184,11 +186,10 @@ class LaneShift:
         out[-1, 2] = out[-2, 2]
         return out
 
-    def _sides(self, slope, speed, xy, s, normal, e0, distance, origin, resolution, corridor,
-               near, walking_on):
+    def _sides(self, slope, xy, s, normal, e0, distance, origin, resolution, corridor):
         """Every candidate offset ramped in from the robot's (``e0``) at ``slope``: the ramps'
         lengths (C), the points (C×N×2), and the room each leaves to the map (less a metre
-        where it leaves the ``corridor``) and to people when the robot drives it at ``speed``."""
+        where it leaves the ``corridor``)."""
         o = self.candidates[:, None]
         ramp = np.maximum(np.abs(o - e0) / slope, 0.5)
         lateral = o + (e0 - o) * np.clip(1.0 - s[None] / ramp, 0.0, 1.0)               # C×N
@@ -199,10 +200,15 @@ class LaneShift:
         nearest = np.where(lateral - grid[i - 1] < grid[i] - lateral, i - 1, i)
         inside = corridor[nearest, np.arange(lateral.shape[1])[None]].all(axis=1)
         static = np.where(inside, static, np.minimum(static, -1.0))
+        return ramp[:, 0], pts, static
+
+    def _room_to_people(self, pts, near, walking_on, speed):
+        """Per candidate (C×N×2), the room it leaves to people when the robot drives it at
+        ``speed``."""
         people = self._people_margin(pts, near, speed)
         if walking_on:   # they may walk on at any moment: now, or a second or more from now
             people = np.minimum(people, self._people_margin(pts, walking_on, speed, starts=WALK_ON_STARTS_S))
-        return ramp[:, 0], pts, static, people
+        return people
 
     def _crossing(self, tr, xy, h) -> bool:
         """Someone walking across the path (faster sideways than along it, at the path point

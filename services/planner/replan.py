@@ -7,8 +7,8 @@ than the footprint's inscribed radius plus the margin, the part through the wind
 again, on the costmap (Dijkstra over its cells, scipy's compiled graph search, with a premium
 near obstacles so the path keeps to the middle), from the robot to the first point of the old
 path that is clear ``target_past_m`` past the blockage (the scan sees only a box's near face, and
-a rejoin just behind that face lies inside the box), and joined to the rest of the old path. At most once per
-``min_interval_s``. When there is no way round inside the window, or the robot has not come
+a rejoin just behind that face lies inside the box), and joined to the rest of the old path. At
+most once per ``min_interval_s``. When there is no way round inside the window, or the robot has not come
 ``progress_m`` closer to the goal for ``stall_s``, the planner's status says ``blocked:`` and why.
 """
 

@@ -145,7 +145,7 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
             for m in range(M):
                 ox, oy = centres[m, t, 0], centres[m, t, 1]
                 dx, dy = ox - x, oy - y
-                lx, ly = c * dx + sn * dy, -sn * dx + c * dy
+                lx = c * dx + sn * dy
                 R = radii[m, t]
                 if speed_scaled:
                     # stopping shrinks the uncertainty only of someone the motion heads towards:
@@ -157,6 +157,7 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                 if abs(dx) > reach or abs(dy) > reach:
                     continue
                 # signed distance from the obstacle centre to the rectangle's edge
+                ly = -sn * dx + c * dy
                 qx, qy = abs(lx) - hl, abs(ly) - hw
                 outside = math.hypot(max(qx, 0.0), max(qy, 0.0))
                 inside = min(max(qx, qy), 0.0)
