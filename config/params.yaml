@@ -217,6 +217,8 @@ tracker:
     max_extent_m: 1.2             # longer segments are walls
     line_residual_m: 0.015        # long and this straight: a wall
     line_min_length_m: 0.5
+    face_min_length_m: 0.7        # longer than anyone is across, and straight within
+    face_residual_per_m: 0.01     # line_residual_m + this × range: a face (range noise σ 1 %)
   static_evidence:                # without a map: was the space seen free a moment ago? (free_space.py)
     enabled: true
     window_s: 4.0                 # scans remembered (see free_space.py)

@@ -22,6 +22,10 @@ class StaticRejectionParams:
     max_extent_m: float = param(1.2, gt=0.0)          # a longer segment is a wall, not a person
     line_residual_m: float = param(0.015, gt=0.0)     # straighter than this and
     line_min_length_m: float = param(0.5, gt=0.0)     # at least this long: a wall
+    # longer than anyone is across, and straight within the range noise at its distance: a face
+    # of a box or a wall, seen far enough away that its noise hides it from the test above
+    face_min_length_m: float = param(0.7, gt=0.0)
+    face_residual_per_m: float = param(0.01, ge=0.0)   # added to line_residual_m per metre of range
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,10 @@
 With a static map, returns within ``map_margin_m`` of an occupied cell are the map and dropped
 before segmentation's results are fitted. Without one (and with it), a segment that is longer than
 a person can be (``max_extent_m``) or long and straight (a line fit's RMS residual under
-``line_residual_m`` over ``line_min_length_m``) is a wall: no phantom tracks on walls.
+``line_residual_m`` over ``line_min_length_m``) is a wall: no phantom tracks on walls. Longer than
+anyone is across (``face_min_length_m``), the residual allowed grows with the range, as the
+range noise does (1 % of it on an A2): a box's face 3.5 m away is as straight as its noise lets
+it look, and was a "person" standing in the live stack.
 """
 
 from __future__ import annotations
@@ -46,6 +49,8 @@ def is_wall(seg: Segment, p: StaticRejectionParams) -> bool:
     sxy = centred[:, 0] @ centred[:, 1]
     small = 0.5 * (sxx + syy) - np.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
     residual = np.sqrt(max(small, 0.0) / len(pts))
+    if extent >= p.face_min_length_m:
+        return residual < p.line_residual_m + p.face_residual_per_m * float(np.mean(seg.ranges))
     return residual < p.line_residual_m
 
 

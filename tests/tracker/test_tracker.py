@@ -93,6 +93,39 @@ def test_walls_are_rejected_and_people_are_not():
     assert not is_wall(person[0], p)
 
 
+def _noisy_segment(ranges_of, angles, rng):
+    """A segment of the beams at ``angles`` with 1 % range noise, as the A2's (and the sim's)."""
+    from services.tracker.segmentation import Segment
+
+    r = ranges_of(angles) * (1 + 0.01 * rng.normal(size=len(angles)))
+    pts = np.column_stack([r * np.cos(angles), r * np.sin(angles)])
+    return Segment(pts, r, np.arange(len(angles)), False, False)
+
+
+def test_a_box_face_is_a_wall_at_any_range_its_noise_allows_people_are_not():
+    """A 1 m face seen face-on 3.5 and 5 m away, with the range noise: straight only within
+    the noise (3.5–5 cm), so the fixed 15 mm test alone took it for a body. One person, or two
+    side by side (1.2 m across), at the same ranges and noise, are no wall."""
+    p = StaticRejectionParams()
+    rng = np.random.default_rng(3)
+    for d in (3.5, 5.0):
+        face = lambda a, d=d: d / np.cos(a)
+        angles = np.arange(-math.atan(0.5 / d), math.atan(0.5 / d), INC)
+        assert all(is_wall(_noisy_segment(face, angles, rng), p) for _ in range(20)), d
+        for centres in ([(d, 0.0)], [(d, -0.3), (d, 0.3)]):
+            def body(a, centres=centres):
+                out = np.full(len(a), np.inf)
+                for cx, cy in centres:
+                    b = np.cos(a) * cx + np.sin(a) * cy
+                    disc = b * b - (cx * cx + cy * cy - 0.09)
+                    out = np.minimum(out, np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0)), np.inf))
+                return out
+            wide = math.asin(min(1.0, 0.3 / math.hypot(*centres[-1]))) + abs(math.atan2(centres[-1][1], d))
+            angles = np.arange(-wide, wide, INC)
+            angles = angles[np.isfinite(body(angles))]
+            assert not any(is_wall(_noisy_segment(body, angles, rng), p) for _ in range(20)), (d, centres)
+
+
 def test_points_on_the_static_map_are_the_map():
     grid = OccupancyGrid(-1.0, -3.0, 0.05, np.zeros((120, 200), np.uint8))
     grid.data[:, 99:101] = OCCUPIED  # the wall at x = 4 m is on the map
