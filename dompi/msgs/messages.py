@@ -78,8 +78,9 @@ class Track(Record):
     radius. ``age`` is seconds since first seen, ``hits`` the number of scans that matched it.
     ``structure``: its detections have only ever stood where the scans never saw through (a wall
     piece, a box corner, a pillar, or someone who has stood there since before they were seen;
-    a track that once stepped into space seen empty never is): it is reported standing, and the
-    default planner and the safety layer leave it to the scan, as the structure it most likely is.
+    a track that once stepped into space seen empty never is): it is reported standing. The
+    replanner plans round it as structure; the critics and the safety layer still give it a
+    person's room, since someone standing there since before they were seen looks the same.
     """
 
     id: int = i64(0, 0, 2**63 - 1)
