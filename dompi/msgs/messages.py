@@ -76,11 +76,9 @@ class Track(Record):
 
     ``covariance`` is the 4×4 covariance of the state [x, y, vx, vy]; ``radius_var`` that of the
     radius. ``age`` is seconds since first seen, ``hits`` the number of scans that matched it.
-    ``structure``: its detections have only ever stood where the scans never saw through (a wall
-    piece, a box corner, a pillar, or someone who has stood there since before they were seen;
-    a track that once stepped into space seen empty never is): it is reported standing. The
-    replanner plans round it as structure; the critics and the safety layer still give it a
-    person's room, since someone standing there since before they were seen looks the same.
+    ``structure``: its detections stood where the scans never saw through (a wall piece, a box
+    corner, a pillar, or someone who has stood there since before they were seen): it is reported
+    standing, and a planner may treat it as the structure it most likely is.
     """
 
     id: int = i64(0, 0, 2**63 - 1)

@@ -48,8 +48,6 @@ class _Track:
     confirmed: bool = False
     static_run: int = 0       # static detections met in a row
     evidence: deque = field(default_factory=lambda: deque(maxlen=10))   # its detections' (hits, frees)
-    stepped: bool = False     # once seen stepping into space seen empty: a body, for good
-    structure: bool = False   # judged after each scan (_judge_structure)
 
 
 def load_params() -> TrackerParams:
@@ -192,8 +190,6 @@ class Tracker:
                 continue
             alive.append(t)
         self.tracks = self._without_duplicates(alive)
-        for t in self.tracks:
-            t.structure = self._judge_structure(t)
         if self.memory is not None:
             self.memory.add(scan, pose)
         return [self._message(t, stamp) for t in self.tracks]
@@ -207,25 +203,16 @@ class Tracker:
                 keep.append(t)
         return sorted(keep, key=lambda t: t.id)
 
-    def _judge_structure(self, t: _Track) -> bool:
-        """Structure: its detections have only ever stood where the scans never saw through. A
-        body that moves steps into space seen empty a moment before; a fit sliding along a wall
-        or round a box corner does not, whatever the single detection's count says (so its
-        last detections are pooled). Once a track has stepped into seen-empty space it is a
-        body for good: someone who walked up and stands still fills the memory with looks at
-        themselves within ``window_s``, and is no less a person for it (leg_tracker's rule: a
-        track is a person once it was seen in free space)."""
-        if t.stepped:
-            return False
+    def _on_structure(self, t: _Track) -> bool:
+        """Its last detections, pooled, stood where the scans never saw through: a body that
+        moves steps into space seen empty a moment before; a fit sliding along a wall or round
+        a box corner does not, whatever the single detection's count says."""
         if self.memory is None or not self.memory.ready:
             return False           # nothing can be judged yet (the first ``min_span_s``)
         judged = [e for e in t.evidence if e is not None]
         if not judged:
             return True            # met only before the memory could judge: it stands
-        if self.memory.judge(sum(h for h, _ in judged), sum(f for _, f in judged)):
-            return True
-        t.stepped = True
-        return False
+        return self.memory.judge(sum(h for h, _ in judged), sum(f for _, f in judged))
 
     def _shows_motion(self, t: _Track, vx: float, vy: float, stamp: float) -> bool:
         """The filter's velocity is trusted once the measured centres of the last
@@ -257,12 +244,13 @@ class Tracker:
 
     def _message(self, t: _Track, stamp: float) -> Track:
         x, vx, y, vy = t.kf.x
+        structure = self._on_structure(t)
         if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
-                or t.structure or not self._shows_motion(t, vx, vy, stamp)):
+                or structure or not self._shows_motion(t, vx, vy, stamp)):
             vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
         P = t.kf.P
         order = [0, 2, 1, 3]  # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),
                      radius=float(t.radius), radius_var=float(t.radius_var),
                      covariance=P[np.ix_(order, order)].copy(), age=float(stamp - t.born),
-                     hits=t.hits, confirmed=t.confirmed, structure=t.structure)
+                     hits=t.hits, confirmed=t.confirmed, structure=structure)

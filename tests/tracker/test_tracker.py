@@ -211,20 +211,3 @@ def test_a_person_walking_through_where_the_scans_saw_free_space_is_tracked_movi
     # and it is said to be structure (a planner may go round it), the walker is not
     assert len(pillar) == 1 and pillar[0].structure
     assert not any(t.structure for frame in history[20:] for t in frame if t.vy > 0.7)
-
-
-def test_someone_who_walked_up_and_stands_stays_a_person_the_pillar_stays_structure():
-    """Standing still past the free-space memory's window fills it with looks at the body
-    alone; a track that was seen stepping into space seen empty is still not structure."""
-    pillar = (4.0, 2.0, 0.2)
-    frames = [[pillar] for _ in range(20)]
-    frames += [[pillar, (3.0, -2.0 + 0.1 * k, 0.3)] for k in range(20)]     # walks up ...
-    frames += [[pillar, (3.0, 0.0, 0.3)] for _ in range(70)]                # ... stands 7 s
-    tracker = Tracker()
-    assert 70 * 0.1 > tracker.p.static_evidence.window_s + 2.0
-    history = run_tracker(frames, tracker=tracker)
-    person = [t for t in history[-1] if math.hypot(t.x - 3.0, t.y) < 0.3]
-    post = [t for t in history[-1] if math.hypot(t.x - 4.0, t.y - 2.0) < 0.5]
-    assert len(person) == 1 and not person[0].structure
-    assert person[0].vx == 0.0 and person[0].vy == 0.0, "standing, and reported standing"
-    assert len(post) == 1 and post[0].structure
