@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import random
 import re
 import signal
 import socket
@@ -183,8 +184,34 @@ def cli(args) -> int:
                certs_at=args.certs_at)
 
 
+_FREE_PORT_FLOOR = 20000   # below it: well-known and registered services' ports
+
+
+def _ephemeral_range() -> tuple[int, int]:
+    try:
+        lo, hi = Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()
+        return int(lo), int(hi)
+    except (OSError, ValueError):
+        return 32768, 60999
+
+
 def free_port() -> int:
-    """A TCP port on 127.0.0.1 that was free a moment ago (for tests and benches)."""
+    """A TCP port on 127.0.0.1 that was free a moment ago (for tests and benches), drawn below
+    the kernel's ephemeral range. A port from ``bind(0)`` is an ephemeral one, and before its
+    server binds it any outgoing connection (a service dialling the router) may be given it as
+    its own local port: the server then fails with "address already in use"."""
+    lo, _ = _ephemeral_range()
+    top = min(lo, 65536) - 1
+    if top > _FREE_PORT_FLOOR + 1000:
+        rng = random.SystemRandom()
+        for _ in range(200):
+            port = rng.randint(_FREE_PORT_FLOOR, top)
+            with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+                try:
+                    s.bind(("127.0.0.1", port))
+                except OSError:
+                    continue
+                return port
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]

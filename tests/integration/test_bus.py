@@ -149,3 +149,12 @@ def test_liveliness_token_tracks_the_node(spawn):
         node.terminate_timed()
         assert wait_until(lambda: zenoh.SampleKind.DELETE in events), "the token outlived the node"
         listener.undeclare()
+
+
+def test_free_ports_lie_outside_the_range_outgoing_connections_take_theirs():
+    """A device port picked for the sim must not be one the kernel may hand a service dialling
+    the router as its local port before the sim binds it (CI saw "address already in use")."""
+    lo, hi = (int(v) for v in open("/proc/sys/net/ipv4/ip_local_port_range").read().split())
+    ports = [free_port() for _ in range(50)]
+    assert not [p for p in ports if lo <= p <= hi], ports
+    assert len(set(ports)) > 40          # drawn, not one fixed port every caller would share
