@@ -39,6 +39,12 @@ SETTLED_M = 0.3      # the robot this near the side chosen is on it
 WALL_M = 1.0         # structure this long along the path bounds the passage it runs in
 
 
+def _oncoming(tr, x: float, y: float, along: np.ndarray, moving_mps: float) -> bool:
+    """Ahead of the robot and walking towards it."""
+    ahead = (tr.x - x) * along[0] + (tr.y - y) * along[1] > 0.0
+    return ahead and tr.vx * along[0] + tr.vy * along[1] < -moving_mps
+
+
 def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
     """Behind the robot and walking its way: slowing down only lets them reach it sooner."""
     behind = (tr.x - x) * along[0] + (tr.y - y) * along[1] < 0.0
@@ -155,6 +161,7 @@ class LaneShift:
         self.last_margin = margin = np.minimum(static, people)
         free = margin >= 0.0
         switch = p.switch_cost * np.abs(offsets - self.offset)
+        squeeze = not free.any()
         if free.any():
             # what a side costs: how far it is from the path, how far the robot must go to
             # get there, and (a little) leaving the side chosen last cycle
@@ -171,7 +178,15 @@ class LaneShift:
         # someone walking towards the robot may turn across its path: passed slowly, once the
         # robot is on its side; getting there slowly would only leave it in a group's way
         settled = abs(e0 - self.offset) <= SETTLED_M
-        if best >= len(self.candidates):
+        along = np.array([math.cos(h[0]), math.sin(h[0])])
+        if squeeze and not settled:
+            # no side has the full room (a walker coming down a corridor): get to the side with
+            # the most before they arrive; slowing for them on the way only meets them in the
+            # middle. Whoever walks the robot's way or across still sets the pace
+            others = [t for t in [*tracks, *walking_on] if any(t is c for c in crossing)
+                      or not _oncoming(t, x, y, along, p.moving_speed_mps)]
+            self.pace = self._pace(pts[best], others, x, y, h[0], settled, crossers=crossing)
+        elif best >= len(self.candidates):
             # stepping steeply out of a group's way: slowing down would leave the robot in it
             # (for those walking across, as ever, the pace)
             self.pace = self._pace(pts[best], crossing, x, y, h[0], crossers=crossing)

@@ -307,3 +307,30 @@ def test_a_line_walking_across_the_path_met_even_at_the_slowest_pace_is_waited_f
     along = [Track(id=1, x=8.6, y=0.2, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
     la = paced(along, wait_for_crossers=True)
     assert la.offset != 0.0 and la.pace is not None and la.pace > 0.0
+
+
+def test_a_walker_coming_down_a_corridor_is_made_room_for_at_speed():
+    # a corridor 2.0 m wide, someone walking down its middle towards the robot: no side leaves
+    # a walker's full clearance. Creeping to the side at the slowest pace met them in the
+    # middle (the dev split's `head_on` run 26 reached y = 0.25 of the 0.6 it chose, and
+    # squeezed past with 5 cm): the robot gets to the side at speed
+    from scipy.ndimage import distance_transform_edt
+
+    res, origin = 0.05, (-2.0, -5.0)
+    walls = np.zeros((200, 400), bool)
+    for y in (1.0, -1.0):
+        walls[int(round((y - origin[1]) / res)), :] = True
+    distance = (distance_transform_edt(~walls) * res).astype(np.float32)
+    path = straight_line((0.0, 0.0, 0.0), (10.0, 0.0), 0.05)[:121]
+    towards = [Track(id=1, x=6.0, y=-0.1, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    ls = lane()
+    ls.shift(path, (0.0, 0.0), towards, distance, origin, res)
+    assert ls.last_margin.max() < 0.0, "no side with the full clearance"
+    side = ls.offset
+    assert 0.4 <= side <= 0.65, "the roomier side, as far as the wall allows"
+    assert ls.pace is None, "getting to the side: not slowed"
+    # someone walking the robot's way in that corridor still sets the pace on the way
+    ahead = [Track(id=1, x=2.0, y=-0.1, vx=0.3, vy=0.0, radius=0.25, confirmed=True)]
+    la = lane()
+    la.shift(path, (0.0, 0.0), ahead, distance, origin, res)
+    assert la.last_margin.max() < 0.0 and la.pace is not None and la.pace < 0.8
