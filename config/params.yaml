@@ -136,6 +136,13 @@ planner:
     memory_s: 5.0                 # a stop this long after walking is still a pause
     walking_speed_mps: 0.4        # faster: their velocity is remembered
     standing_speed_mps: 0.2       # slower: standing, and predicted walking on as well
+  followers:                      # beyond the paper (followers.py): someone keeping pace behind
+    enabled: false
+    range_m: 3.0                  # behind the robot, this near,
+    walking_speed_mps: 0.2        # both walking its way at least this fast,
+    speed_margin_mps: 0.15        # no faster than the robot by more than this,
+    hold_s: 1.0                   # for this long: a follower, not in the dynamic critic
+    release_closing_mps: 0.6      # closing faster than this: no longer one
   lane:                           # beyond the paper (lane.py): which side of people the path runs
     enabled: false
     lookahead_m: 6.0

@@ -22,6 +22,7 @@ from .mppi.critics.dynamic_obstacles import growth, predict
 from .mppi.optimizer import Optimizer
 from .mppi.scene import Scene
 from .params import PlannerParams, load_params
+from .followers import FollowerMemory
 from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line
 from .replan import Replanner
@@ -45,6 +46,7 @@ class MPPIPlanner:
         self.costmap = LocalCostmap(params.costmap)
         self.lane = None             # built for the footprint of the first observation (_fit)
         self.resume = WalkMemory(params.resume) if params.resume.enabled else None
+        self.followers = FollowerMemory(params.followers) if params.followers.enabled else None
         self.replanner = None
         self._footprint = None
         self._scan_stamp = None
@@ -75,6 +77,8 @@ class MPPIPlanner:
             self.lane.reset()
         if self.resume is not None:
             self.resume.reset()
+        if self.followers is not None:
+            self.followers.reset()
         if self.replanner is not None:
             self.replanner.reset()
 
@@ -172,6 +176,10 @@ class MPPIPlanner:
         o = self.params.optimizer
         walking_on = self.resume.update(obs.tracks, obs.t) if self.resume is not None else []
         tracks = [*obs.tracks, *walking_on]
+        if self.followers is not None:
+            # someone keeping pace behind the robot slows when it does: not run from
+            pacing = self.followers.update(obs.tracks, (x, y, th), float(obs.velocity[0]), obs.t)
+            tracks = [t for t in tracks if t.id not in pacing]
         if self.dynamic and tracks:
             lead = max(obs.t - (obs.scan.stamp if obs.scan is not None else obs.t), 0.0)
             centres, radii = predict(tracks, (x, y), lead, o.steps, o.model_dt_s,

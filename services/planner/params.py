@@ -58,6 +58,19 @@ class ResumeParams:
 
 
 @dataclass(frozen=True)
+class FollowersParams:
+    """Someone keeping the robot's pace behind it slows when it does (followers.py); off in the
+    paper's form."""
+
+    enabled: bool = param(False)
+    range_m: float = param(3.0, gt=0.0)               # behind the robot, this near
+    walking_speed_mps: float = param(0.2, gt=0.0)     # both walking its way at least this fast
+    speed_margin_mps: float = param(0.15, ge=0.0)     # no faster than the robot by more than this
+    hold_s: float = param(1.0, ge=0.0)                # for this long: a follower
+    release_closing_mps: float = param(0.6, gt=0.0)   # closing faster than this: no longer one
+
+
+@dataclass(frozen=True)
 class LaneParams:
     """Which side of people the reference path runs (lane.py); off in the paper's form."""
 
@@ -216,6 +229,7 @@ PlannerParams = make_dataclass("PlannerParams", [
     ("replan", ReplanParams, param(ReplanParams())),
     ("lane", LaneParams, param(LaneParams())),
     ("resume", ResumeParams, param(ResumeParams())),
+    ("followers", FollowersParams, param(FollowersParams())),
     ("service", ServiceParams, param(ServiceParams())),
     ("dwa", DWAParams, param(DWAParams())),
     ("mpc", MPCParams, param(MPCParams())),

@@ -21,12 +21,12 @@ VARIANTS = {
     # long_plus, and the encounters the paper does not test (issue 13): contacts cost the steps
     # left and the closing speed, growth and band scale with speed, escape manoeuvres sampled,
     # the lane and the pace (waiting for crossers), someone who stopped predicted walking on as
-    # well, and backing out of someone's way at up to 0.3 m/s (Nav2 MPPI's vx_min is -0.35)
-    # instead of 0.1; elsewhere the paper's 0.1.
+    # well, someone keeping pace behind not run from, and backing out of someone's way at up
+    # to 0.3 m/s (Nav2 MPPI's vx_min is -0.35) instead of 0.1; elsewhere the paper's 0.1.
     "do_mppi_yield": {"optimizer": {"samples": 1200, "steps": 50, "escape_samples": True},
                       "limits": {"evading_v_min_mps": -0.3},
                       "lane": {"enabled": True, "wait_for_crossers": True},
-                      "resume": {"enabled": True},
+                      "resume": {"enabled": True}, "followers": {"enabled": True},
                       "dynamic_obstacles": {"safety_band_m": 1.0, "covariance_growth": True,
                                             "collision_until_end": True,
                                             "contact_speed_steps": 20.0, "depth_steps": 10.0,
