@@ -5,12 +5,13 @@ into it the moment it slows: every rollout that stops at the goal meets them, an
 is driving on. In a corridor the robot drove past its goal, the follower stopped behind it, and
 neither could get by the other (the suite's `overtaken` with reactive people: six dev runs in
 50). People walking behind someone match their pace, as drivers keep their distance to the car
-in front. So the planner remembers each track that has walked behind it, its way, no faster than
-``speed_margin_mps`` more than the robot for ``hold_s``: a *follower*, left out of the dynamic
-critic's predictions (and of the walk-on copies, resume.py) while it stays behind, within
-``range_m``, and closes no faster than ``release_closing_mps``. Someone faster from behind (the
-blind `overtaken` walkers close at 0.3 m/s or more) is never a follower; one who stops closing
-at that pace is one no longer. The safety layer still sees everyone.
+in front. So the planner remembers each track that has walked behind it, its way, within
+``speed_margin_mps`` of the robot's speed for ``hold_s`` (the gap held): a *follower*, left out
+of the dynamic critic's predictions (and of the walk-on copies, resume.py) while it stays
+behind, within ``range_m``, and closes no faster than ``release_closing_mps``. Someone faster
+from behind (the blind `overtaken` walkers close at 0.3 m/s or more) or slower, falling behind,
+is never a follower; one who closes in faster than that is one no longer. The safety layer still
+sees everyone.
 """
 
 from __future__ import annotations
@@ -47,8 +48,10 @@ class FollowerMemory:
                     self._following.discard(tr.id)
                     self._since.pop(tr.id, None)
                 continue
+            # keeping pace: the gap holds; one falling behind is just slower (a blind walker
+            # at 0.4 m/s behind the robot walked into it once it stopped at its goal)
             pacing = (behind and near and along >= p.walking_speed_mps
-                      and speed_mps >= p.walking_speed_mps and closing <= p.speed_margin_mps)
+                      and speed_mps >= p.walking_speed_mps and abs(closing) <= p.speed_margin_mps)
             if not pacing:
                 self._since.pop(tr.id, None)
                 continue

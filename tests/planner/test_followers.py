@@ -34,6 +34,9 @@ def test_someone_faster_from_behind_is_never_a_follower():
     # the blind `overtaken` walkers: 1.1 m/s or more, the robot at most 0.8
     m = FollowerMemory(FollowersParams(enabled=True))
     assert drive(m, [walker(-2.5, 1.1)], robot_v=0.8, seconds=1.5) == set()
+    # nor is someone slower falling behind: a blind walker at 0.4 m/s behind the robot walked
+    # into it when it stopped at its goal (same_direction_slow, eval run 48)
+    assert drive(m, [walker(-1.0, 0.4, id=4)], robot_v=0.8, seconds=3.0) == set()
     # nor is anyone ahead, or walking the other way behind
     assert drive(m, [walker(1.5, 0.75, id=2), walker(-1.5, -0.7, id=3)], seconds=3.0) == set()
 
