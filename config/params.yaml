@@ -140,7 +140,7 @@ planner:
     enabled: false
     range_m: 3.0                  # behind the robot, this near,
     walking_speed_mps: 0.2        # both walking its way at least this fast,
-    speed_margin_mps: 0.15        # no faster than the robot by more than this,
+    speed_margin_mps: 0.15        # within this of the robot's speed (the gap held),
     hold_s: 1.0                   # for this long: a follower, not in the dynamic critic
     release_closing_mps: 0.6      # closing faster than this: no longer one
   lane:                           # beyond the paper (lane.py): which side of people the path runs

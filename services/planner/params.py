@@ -65,7 +65,7 @@ class FollowersParams:
     enabled: bool = param(False)
     range_m: float = param(3.0, gt=0.0)               # behind the robot, this near
     walking_speed_mps: float = param(0.2, gt=0.0)     # both walking its way at least this fast
-    speed_margin_mps: float = param(0.15, ge=0.0)     # no faster than the robot by more than this
+    speed_margin_mps: float = param(0.15, ge=0.0)     # within this of the robot's speed
     hold_s: float = param(1.0, ge=0.0)                # for this long: a follower
     release_closing_mps: float = param(0.6, gt=0.0)   # closing faster than this: no longer one
 
