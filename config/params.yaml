@@ -141,6 +141,8 @@ planner:
     range_m: 3.0                  # behind the robot, this near,
     walking_speed_mps: 0.2        # both walking its way at least this fast,
     speed_margin_mps: 0.15        # within this of the robot's speed (the gap held),
+    slowed_mps: 0.25              # having slowed this much to keep it, from the fastest
+    memory_s: 5.0                 # they walked this recently,
     hold_s: 1.0                   # for this long: a follower, not in the dynamic critic
     release_closing_mps: 0.6      # closing faster than this: no longer one
   lane:                           # beyond the paper (lane.py): which side of people the path runs

@@ -6,11 +6,13 @@ is driving on. In a corridor the robot drove past its goal, the follower stopped
 neither could get by the other (the suite's `overtaken` with reactive people: six dev runs in
 50). People walking behind someone match their pace, as drivers keep their distance to the car
 in front. So the planner remembers each track that has walked behind it, its way, within
-``speed_margin_mps`` of the robot's speed for ``hold_s`` (the gap held): a *follower*, left out
+``speed_margin_mps`` of the robot's speed for ``hold_s`` (the gap held), having slowed by
+``slowed_mps`` from the fastest it walked in the last ``memory_s`` to do so: a *follower*, left out
 of the dynamic critic's predictions (and of the walk-on copies, resume.py) while it stays
 behind, within ``range_m``, and closes no faster than ``release_closing_mps``. Someone faster
-from behind (the blind `overtaken` walkers close at 0.3 m/s or more) or slower, falling behind,
-is never a follower; one who closes in faster than that is one no longer. The safety layer still
+from behind (the blind `overtaken` walkers close at 0.3 m/s or more), slower and falling behind,
+or at the robot's pace because it is their own (they would walk on when it stops) is never a
+follower; one who closes in faster than that is one no longer. The safety layer still
 sees everyone.
 """
 
@@ -23,10 +25,12 @@ class FollowerMemory:
     def __init__(self, params):
         self.p = params
         self._since: dict[int, float] = {}   # id → when it began to follow at the robot's pace
+        self._fastest: dict[int, tuple[float, float]] = {}   # id → fastest speed seen, when
         self._following: set[int] = set()
 
     def reset(self) -> None:
         self._since.clear()
+        self._fastest.clear()
         self._following.clear()
 
     def update(self, tracks, pose, speed_mps: float, t: float) -> set[int]:
@@ -43,15 +47,23 @@ class FollowerMemory:
             along = tr.vx * c + tr.vy * s
             closing = along - max(speed_mps, 0.0)
             near = math.hypot(rx, ry) <= p.range_m
+            speed = math.hypot(tr.vx, tr.vy)
+            top, when = self._fastest.get(tr.id, (0.0, t))
+            if speed >= top or t - when > p.memory_s:
+                top, when = speed, t
+                self._fastest[tr.id] = (top, when)
             if tr.id in self._following:
                 if not (behind and near and closing <= p.release_closing_mps):
                     self._following.discard(tr.id)
                     self._since.pop(tr.id, None)
                 continue
-            # keeping pace: the gap holds; one falling behind is just slower (a blind walker
-            # at 0.4 m/s behind the robot walked into it once it stopped at its goal)
+            # keeping pace: the gap holds, and they slowed down to hold it. Someone who walks at
+            # the robot's pace because that is their own walks on when it stops: blind walkers
+            # at 0.4 m/s behind a robot slowed to theirs walked into it at its goal
+            # (same_direction_slow, eval runs 37 and 48)
             pacing = (behind and near and along >= p.walking_speed_mps
-                      and speed_mps >= p.walking_speed_mps and abs(closing) <= p.speed_margin_mps)
+                      and speed_mps >= p.walking_speed_mps and abs(closing) <= p.speed_margin_mps
+                      and top - speed >= p.slowed_mps)
             if not pacing:
                 self._since.pop(tr.id, None)
                 continue
@@ -60,5 +72,7 @@ class FollowerMemory:
                 self._following.add(tr.id)
         for gone in [k for k in self._since if k not in seen]:
             del self._since[gone]
+        for gone in [k for k in self._fastest if k not in seen]:
+            del self._fastest[gone]
         self._following &= seen
         return set(self._following)

@@ -66,6 +66,8 @@ class FollowersParams:
     range_m: float = param(3.0, gt=0.0)               # behind the robot, this near
     walking_speed_mps: float = param(0.2, gt=0.0)     # both walking its way at least this fast
     speed_margin_mps: float = param(0.15, ge=0.0)     # within this of the robot's speed
+    slowed_mps: float = param(0.25, ge=0.0)           # having slowed this much to keep it,
+    memory_s: float = param(5.0, gt=0.0)              # from the fastest walked this recently,
     hold_s: float = param(1.0, ge=0.0)                # for this long: a follower
     release_closing_mps: float = param(0.6, gt=0.0)   # closing faster than this: no longer one
 

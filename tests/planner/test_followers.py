@@ -12,9 +12,14 @@ def walker(x: float, vx: float, y: float = 0.0, id: int = 1) -> Track:
     return Track(id=id, x=x, y=y, vx=vx, vy=0.0, radius=0.25, confirmed=True)
 
 
-def drive(memory, people, robot_v=0.75, seconds=2.0, dt=0.1, robot_x0=0.0):
-    """The robot along +x at robot_v, people walking on at their velocity; the last answer."""
+def drive(memory, people, robot_v=0.75, seconds=2.0, dt=0.1, robot_x0=0.0, came_at=None):
+    """The robot along +x at robot_v, people walking on at their velocity (having walked at
+    ``came_at`` m/s, if given, in the second before); the last answer."""
     out = set()
+    if came_at is not None:
+        for k in range(-10, 0):
+            out = memory.update([walker(p.x, came_at, p.y, p.id) for p in people],
+                                (robot_x0, 0.0, 0.0), robot_v, k * dt)
     for k in range(int(round(seconds / dt)) + 1):
         t = k * dt
         now = [walker(p.x + p.vx * t, p.vx, p.y, p.id) for p in people]
@@ -22,12 +27,16 @@ def drive(memory, people, robot_v=0.75, seconds=2.0, dt=0.1, robot_x0=0.0):
     return out
 
 
-def test_someone_walking_behind_at_the_robots_pace_becomes_a_follower_after_hold_s():
+def test_someone_who_slowed_to_the_robots_pace_behind_it_becomes_a_follower_after_hold_s():
     m = FollowerMemory(FollowersParams(enabled=True, hold_s=1.0))
     pacing = [walker(-1.1, 0.7)]
-    assert drive(m, pacing, seconds=0.5) == set(), "not before hold_s"
+    assert drive(m, pacing, seconds=0.5, came_at=1.2) == set(), "not before hold_s"
     m.reset()
-    assert drive(m, pacing, seconds=1.5) == {1}
+    assert drive(m, pacing, seconds=1.5, came_at=1.2) == {1}
+    # one whose own pace it is walks on when the robot stops: blind walkers at 0.4 m/s behind a
+    # robot slowed to theirs walked into it at its goal (same_direction_slow, eval runs 37, 48)
+    m.reset()
+    assert drive(m, [walker(-1.1, 0.4)], robot_v=0.4, seconds=3.0, came_at=0.4) == set()
 
 
 def test_someone_faster_from_behind_is_never_a_follower():
@@ -44,13 +53,13 @@ def test_someone_faster_from_behind_is_never_a_follower():
 def test_a_follower_who_closes_in_fast_or_falls_behind_is_one_no_longer():
     p = FollowersParams(enabled=True, hold_s=1.0, release_closing_mps=0.6, range_m=3.0)
     m = FollowerMemory(p)
-    assert drive(m, [walker(-1.1, 0.7)], seconds=1.5) == {1}
+    assert drive(m, [walker(-1.1, 0.7)], seconds=1.5, came_at=1.2) == {1}
     # the robot slows to 0.4: closing at 0.3 m/s, still a follower (they slow as it does)
     assert m.update([walker(-0.9, 0.7)], (0.0, 0.0, 0.0), 0.4, 1.6) == {1}
     # closing at 0.7 m/s: they are not slowing, run from them again
     assert m.update([walker(-0.8, 0.7)], (0.0, 0.0, 0.0), 0.0, 1.7) == set()
     m2 = FollowerMemory(p)
-    drive(m2, [walker(-1.1, 0.7)], seconds=1.5)
+    assert drive(m2, [walker(-1.1, 0.7)], seconds=1.5, came_at=1.2) == {1}
     assert m2.update([walker(-3.5, 0.7)], (0.0, 0.0, 0.0), 0.75, 1.6) == set(), "out of range"
 
 
