@@ -185,6 +185,7 @@ def cli(args) -> int:
 
 
 _FREE_PORT_FLOOR = 20000   # below it: well-known and registered services' ports
+_HANDED_OUT: set[int] = set()
 
 
 def _ephemeral_range() -> tuple[int, int]:
@@ -206,11 +207,14 @@ def free_port() -> int:
         rng = random.SystemRandom()
         for _ in range(200):
             port = rng.randint(_FREE_PORT_FLOOR, top)
+            if port in _HANDED_OUT:      # one process's draws (router, chassis, lidar) never meet
+                continue
             with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
                 try:
                     s.bind(("127.0.0.1", port))
                 except OSError:
                     continue
+                _HANDED_OUT.add(port)
                 return port
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))

@@ -157,4 +157,4 @@ def test_free_ports_lie_outside_the_range_outgoing_connections_take_theirs():
     lo, hi = (int(v) for v in open("/proc/sys/net/ipv4/ip_local_port_range").read().split())
     ports = [free_port() for _ in range(50)]
     assert not [p for p in ports if lo <= p <= hi], ports
-    assert len(set(ports)) > 40          # drawn, not one fixed port every caller would share
+    assert len(set(ports)) == len(ports), "a process never gets one port twice"
