@@ -18,11 +18,11 @@ import numpy as np
 from dompi.planning import Command, Observation, Status
 
 from .costmap import LocalCostmap
+from .followers import FollowerMemory
 from .mppi.critics.dynamic_obstacles import growth, predict
 from .mppi.optimizer import Optimizer
 from .mppi.scene import Scene
 from .params import PlannerParams, load_params
-from .followers import FollowerMemory
 from .lane import LaneShift
 from .reference_path import PathWindow, astar, straight_line
 from .replan import Replanner

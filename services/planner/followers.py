@@ -25,7 +25,9 @@ class FollowerMemory:
     def __init__(self, params):
         self.p = params
         self._since: dict[int, float] = {}   # id → when it began to follow at the robot's pace
-        self._fastest: dict[int, tuple[float, float]] = {}   # id → fastest speed seen, when
+        # id → the fastest speed seen and when: held until a faster one comes or it is
+        # ``memory_s`` old, then the speed of that cycle (a cheap stand-in for a sliding max)
+        self._fastest: dict[int, tuple[float, float]] = {}
         self._following: set[int] = set()
 
     def reset(self) -> None:

@@ -39,16 +39,23 @@ SETTLED_M = 0.3      # the robot this near the side chosen is on it
 WALL_M = 1.0         # structure this long along the path bounds the passage it runs in
 
 
+def _along(tr, x: float, y: float, along: np.ndarray) -> tuple[float, float]:
+    """Where someone is along the path from the robot (> 0: ahead) and how fast they walk along
+    it (> 0: the robot's way)."""
+    return ((tr.x - x) * along[0] + (tr.y - y) * along[1],
+            tr.vx * along[0] + tr.vy * along[1])
+
+
 def _oncoming(tr, x: float, y: float, along: np.ndarray, moving_mps: float) -> bool:
     """Ahead of the robot and walking towards it."""
-    ahead = (tr.x - x) * along[0] + (tr.y - y) * along[1] > 0.0
-    return ahead and tr.vx * along[0] + tr.vy * along[1] < -moving_mps
+    where, speed = _along(tr, x, y, along)
+    return where > 0.0 and speed < -moving_mps
 
 
 def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
     """Behind the robot and walking its way: slowing down only lets them reach it sooner."""
-    behind = (tr.x - x) * along[0] + (tr.y - y) * along[1] < 0.0
-    return behind and tr.vx * along[0] + tr.vy * along[1] > 0.0
+    where, speed = _along(tr, x, y, along)
+    return where < 0.0 and speed > 0.0
 
 
 @njit(cache=True)
@@ -130,6 +137,7 @@ class LaneShift:
         h = ahead[:, 2].astype(np.float64)
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         self._route = (xy, s, normal, np.column_stack([np.cos(h), np.sin(h)]))
+        along = self._route[3][0]     # the path's direction here, not the ramp's
         within = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         crossing = [t for t in within if self._crossing(t, xy, h)]
         near = [t for t in within if not any(t is c for c in crossing)]
@@ -138,7 +146,7 @@ class LaneShift:
         keep = s <= p.lookahead_m
         if not near and not walking_on:
             self.offset = 0.0
-            self.pace = self._pace(xy[keep], tracks, x, y, h[0], crossers=crossing)
+            self.pace = self._pace(xy[keep], tracks, x, y, along, crossers=crossing)
             return ahead
         corridor = self._corridor(xy[keep], normal[keep], distance, origin, resolution)
         args = (xy[keep], s[keep], normal[keep], e0, distance, origin, resolution, corridor)
@@ -162,7 +170,7 @@ class LaneShift:
         free = margin >= 0.0
         switch = p.switch_cost * np.abs(offsets - self.offset)
         squeeze = not free.any()
-        if free.any():
+        if not squeeze:
             # what a side costs: how far it is from the path, how far the robot must go to
             # get there, and (a little) leaving the side chosen last cycle
             cost = np.abs(offsets) + p.travel_cost * np.abs(offsets - e0) + switch
@@ -178,20 +186,19 @@ class LaneShift:
         # someone walking towards the robot may turn across its path: passed slowly, once the
         # robot is on its side; getting there slowly would only leave it in a group's way
         settled = abs(e0 - self.offset) <= SETTLED_M
-        along = np.array([math.cos(h[0]), math.sin(h[0])])
         if squeeze and not settled:
             # no side has the full room (a walker coming down a corridor): get to the side with
             # the most before they arrive; slowing for them on the way only meets them in the
             # middle. Whoever walks the robot's way or across still sets the pace
             others = [t for t in [*tracks, *walking_on] if any(t is c for c in crossing)
                       or not _oncoming(t, x, y, along, p.moving_speed_mps)]
-            self.pace = self._pace(pts[best], others, x, y, h[0], settled, crossers=crossing)
+            self.pace = self._pace(pts[best], others, x, y, along, settled, crossers=crossing)
         elif best >= len(self.candidates):
             # stepping steeply out of a group's way: slowing down would leave the robot in it
             # (for those walking across, as ever, the pace)
-            self.pace = self._pace(pts[best], crossing, x, y, h[0], crossers=crossing)
+            self.pace = self._pace(pts[best], crossing, x, y, along, crossers=crossing)
         else:
-            self.pace = self._pace(pts[best], [*tracks, *walking_on], x, y, h[0], settled,
+            self.pace = self._pace(pts[best], [*tracks, *walking_on], x, y, along, settled,
                                    crossers=crossing)
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
@@ -268,14 +275,13 @@ class LaneShift:
             out[sl] |= side & ~ended
         return out
 
-    def _pace(self, pts, tracks, x, y, heading: float, turns: bool = True,
+    def _pace(self, pts, tracks, x, y, along: np.ndarray, turns: bool = True,
               crossers=()) -> float | None:
         """The top speed for this cycle: the fastest of the paces at which the chosen path
         meets nobody (crossers included) when the robot would be at each point; the slowest if
         none does. None (no cap) without anyone near. (Leaving people along the path out of it,
         as the side is theirs, was tried on the dev split: more contacts in groups.)"""
         p = self.p
-        along = np.array([math.cos(heading), math.sin(heading)])   # the path's, not the ramp's
         near = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M
                 and not _catching_up(t, x, y, along)]
         if not near or not p.paces_mps:
