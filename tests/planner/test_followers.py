@@ -39,6 +39,25 @@ def test_someone_who_slowed_to_the_robots_pace_behind_it_becomes_a_follower_afte
     assert drive(m, [walker(-1.1, 0.4)], robot_v=0.4, seconds=3.0, came_at=0.4) == set()
 
 
+def test_someone_who_slowed_long_before_the_gap_held_is_a_follower():
+    # the dev split's reactive `overtaken` runs 7 and 49: they came at 1.2 m/s and slowed
+    # behind the robot, which sped up and left them behind; four seconds after the slowing they
+    # had caught up with its pace and kept it. The fastest must be remembered over the whole
+    # memory_s, and the slowing asked of them only when the gap began to hold (the fastest was
+    # forgotten before hold_s ended, and they timed out as a walker run from)
+    m = FollowerMemory(FollowersParams(enabled=True, hold_s=1.0, memory_s=5.0))
+    rx, x, out = 0.0, -1.0, set()
+    for k in range(71):
+        t = 0.1 * k
+        robot_v = 0.4 if t < 0.5 else 0.8
+        v = 1.2 if t < 0.5 else (0.4 if t < 4.5 else robot_v - 0.05)
+        out = m.update([walker(x, v)], (rx, 0.0, 0.0), robot_v, t)
+        if t < 5.45:
+            assert out == set(), f"not before hold_s ({t:.1f} s)"
+        rx, x = rx + robot_v * 0.1, x + v * 0.1
+    assert out == {1}
+
+
 def test_someone_faster_from_behind_is_never_a_follower():
     # the blind `overtaken` walkers: 1.1 m/s or more, the robot at most 0.8
     m = FollowerMemory(FollowersParams(enabled=True))
