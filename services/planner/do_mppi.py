@@ -126,9 +126,10 @@ class MPPIPlanner:
         """The reference path the planner follows now (N×3, odom), or None before a goal."""
         return self._window.path if self._window is not None else None
 
-    def reference_path(self, obs: Observation) -> np.ndarray:
-        """The path given in the observation, else A* on the static map, else a straight line."""
-        if len(obs.path):
+    def reference_path(self, obs: Observation, given: bool = True) -> np.ndarray:
+        """The path given in the observation (unless not ``given``), else A* on the static map,
+        else a straight line."""
+        if given and len(obs.path):
             return obs.path
         if obs.static_map is not None:
             clearance = obs.footprint.inscribed_radius + self.params.obstacles.collision_margin_m
@@ -194,11 +195,14 @@ class MPPIPlanner:
                          np.nan if obs.goal.theta is None else obs.goal.theta], dtype=np.float64)
         origin = self.costmap.origin or (x - 1e6, y - 1e6)
         window = self._window.window(x, y)
-        if len(window) < 2 and goal_distance > self.params.goal.threshold_to_consider_m \
-                and not len(obs.path):
-            # run off the end of its own path (swerved past the goal round a person): nothing
-            # ahead to follow and too far for the goal critics, so plan from here again
-            self._window = PathWindow(self.reference_path(obs), self.params.path.window_points)
+        if len(window) < 2 and goal_distance > self.params.goal.threshold_to_consider_m:
+            # run off the end of the path (swerved past the goal round a person, or let someone
+            # walking its way pass first): nothing ahead to follow and too far for the goal
+            # critics, so plan from here again, as a global planner would. A given path ends at
+            # the goal too: what is left of it is the way back. (Left alone, the robot backed
+            # towards its goal at 5 cm/s: dev same_direction_slow run 0 timed out)
+            self._window = PathWindow(self.reference_path(obs, given=False),
+                                      self.params.path.window_points)
             window = self._window.window(x, y)
         v_cap = None
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
