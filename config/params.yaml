@@ -237,7 +237,9 @@ tracker:
     max_free_fraction: 0.35       # static: at most this share of them saw through it
     tolerance_m: 0.08             # a return within this + fraction × distance of a point is a hit
     tolerance_fraction: 0.02
-    free_beams: 2                 # seen free only when the beams this many either side pass it too
+    free_angle_deg: 0.9           # seen free only when every beam this near it passes it too
+    timing_error_s: 0.02          # and, turning, this × both scans' turn rates more (the odometry's
+                                  # clock against the scan's: free_space.py)
     max_range_m: 10.0
   circle:
     min_radius_m: 0.10

@@ -3,9 +3,15 @@
 A person stands where the lidar looked through to something farther not long before; a wall, a
 box or a pillar was hit every time it was in view. The last few de-skewed scans are kept with
 their poses; each of a detection's points is looked up in them: a beam (or either neighbour)
-that returned near the point's distance is a *hit*; the beam and ``free_beams`` on either side all
-passing beyond it (or returning nothing) is *free* (so an edge misplaced by a beam or two of
-odometry error is not seen through); a nearer return hides it (no evidence). A detection with
+that returned near the point's distance is a *hit*; every beam within an angle of it passing
+beyond it (or returning nothing) is *free*; a nearer return hides it (no evidence). The angle is
+how far the two scans' headings may disagree: ``free_angle_deg`` always (a beam or two), and,
+while the robot turns, the turn rates of both times ``timing_error_s`` (how far the odometry's
+clock may be off the scan's: turning at 1.5 rad/s, 20 ms puts a scan 1.7° off, one way in a
+left turn and the other in a right). Beyond it, a face seen at a grazing angle, or a box's
+corner, lands where the other scan's beams passed it by, and walks (15 ms of odometry lag made a
+box's corner walk at 1.5 m/s: tests/tracker/test_static_while_driving.py); a fixed wide angle
+instead kept a person who starts walking after standing "structure" a scan longer. A detection with
 enough observations and few free ones (``max_free_fraction``) is static, and a track whose
 last detections, pooled, are static reports no velocity (tracker.py): it stands, as a pillar
 or a person standing still does, and nothing predicts it walking into the robot's way. The
@@ -34,26 +40,41 @@ from .params import StaticEvidenceParams
 class FreeSpaceMemory:
     def __init__(self, p: StaticEvidenceParams):
         self.p = p
-        self.scans: deque[tuple[float, np.ndarray, np.ndarray, float, float]] = deque()
+        # (stamp, pose, ranges, angle_min, angle_increment, turn rate)
+        self.scans: deque[tuple[float, np.ndarray, np.ndarray, float, float, float]] = deque()
+
+    def turn_rate(self, stamp: float, pose) -> float:
+        """The robot's turn rate (rad/s) since the last scan remembered, 0 without one."""
+        if not self.scans:
+            return 0.0
+        t0, p0 = self.scans[-1][0], self.scans[-1][1]
+        dt = stamp - t0
+        if not 0.0 < dt <= 1.0:
+            return 0.0
+        return math.remainder(float(pose[2]) - float(p0[2]), 2 * math.pi) / dt
 
     def add(self, scan: Scan, pose) -> None:
         """Remember a scan (robot frame at ``pose``, odom) once its detections were judged."""
         r = np.where(np.isfinite(scan.ranges), scan.ranges, np.inf).astype(np.float64)
-        self.scans.append((scan.stamp, np.asarray(pose, float), r, scan.angle_min, scan.angle_increment))
+        turn = self.turn_rate(scan.stamp, pose)
+        self.scans.append((scan.stamp, np.asarray(pose, float), r, scan.angle_min, scan.angle_increment,
+                           turn))
         while self.scans and self.scans[0][0] < scan.stamp - self.p.window_s:
             self.scans.popleft()
 
-    def evidence(self, points: np.ndarray) -> tuple[int, int]:
-        """(hits, frees) over the remembered scans for these odom points (N×2)."""
+    def evidence(self, points: np.ndarray, turn_rps: float = 0.0) -> tuple[int, int]:
+        """(hits, frees) over the remembered scans for these odom points (N×2), seen in a scan
+        taken while the robot turned at ``turn_rps``."""
         hits = frees = 0
         p = self.p
-        for _, pose, r, a0, inc in self.scans:
+        for _, pose, r, a0, inc, turn in self.scans:
             n = len(r)
             dx, dy = points[:, 0] - pose[0], points[:, 1] - pose[1]
             d = np.hypot(dx, dy)
             bearing = np.arctan2(dy, dx) - pose[2]
             i = np.floor(np.remainder(bearing - a0, 2 * math.pi) / inc + 0.5).astype(np.int64)
-            k = p.free_beams
+            angle = math.radians(p.free_angle_deg) + p.timing_error_s * (abs(turn_rps) + abs(turn))
+            k = max(1, math.ceil(angle / inc - 1e-6))   # the increment is a float32
             near = np.stack([r[(i + j) % n] for j in range(-k, k + 1)])     # (2k+1)×N
             tol = p.tolerance_m + p.tolerance_fraction * d
             hit = (np.abs(near[k - 1:k + 2] - d) <= tol).any(axis=0)
@@ -76,5 +97,5 @@ class FreeSpaceMemory:
         seen = hits + frees
         return seen >= self.p.min_observations and frees <= self.p.max_free_fraction * seen
 
-    def is_static(self, points: np.ndarray) -> bool:
-        return self.ready and self.judge(*self.evidence(points))
+    def is_static(self, points: np.ndarray, turn_rps: float = 0.0) -> bool:
+        return self.ready and self.judge(*self.evidence(points, turn_rps))

@@ -75,8 +75,9 @@ class StaticEvidenceParams:
     min_observations: int = param(6, ge=1)           # point-scan looks needed to call it static
     max_free_fraction: float = param(0.35, ge=0.0, le=1.0)  # of them seen free at most
     tolerance_m: float = param(0.08, ge=0.0)          # a return this close to the point is a hit
-    free_beams: int = param(2, ge=1)                  # seen free: this many beams each side pass it too
     tolerance_fraction: float = param(0.02, ge=0.0)   # and this much of its distance more
+    free_angle_deg: float = param(0.9, gt=0.0)        # seen free: every beam this near passes it too,
+    timing_error_s: float = param(0.02, ge=0.0)       # and this much more per rad/s of turn rate
     max_range_m: float = param(10.0, gt=0.0)          # beyond, a beam with no return proves nothing
 
 

@@ -88,9 +88,10 @@ class Tracker:
                     j += 1
             i += 1
         if self.memory is not None:
+            turn = self.memory.turn_rate(scan.stamp, pose)
             for c, g in zip(circles, groups):
                 if self.memory.ready:
-                    c.evidence = self.memory.evidence(g)
+                    c.evidence = self.memory.evidence(g, turn)
                     c.static = self.memory.judge(*c.evidence)
         return circles
 

@@ -9,6 +9,7 @@ trajectory, odometry at 50 Hz; tests/integration/test_static_live.py does it wit
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from dompi.deskew import deskew
 from dompi.pose_history import PoseHistory
-from services.tracker.tracker import Tracker
+from services.tracker.tracker import Tracker, load_params
 from sim.lidar import swept_scan
 from sim.scenario import load as load_scenario
 from sim.world import StaticWorld
@@ -43,23 +44,25 @@ def slalom(duration_s: float, dt: float = 0.001) -> tuple[np.ndarray, np.ndarray
     return t, np.column_stack([x, y, th])
 
 
-def moving_confirmed(use_deskew: bool, duration_s: float = 12.0) -> tuple[int, int, int]:
-    """(confirmed tracks faster than 0.2 m/s ever reported, scans, confirmed reports past the
-    first 2 s not said to be structure) over the slalom."""
+def moving_confirmed(use_deskew: bool, duration_s: float = 12.0, odometry_lag_s: float = 0.0,
+                     params=None) -> tuple[int, int, int]:
+    """(confirmed tracks faster than 0.2 m/s ever reported past the first 1.5 s, scans,
+    confirmed reports past the first 2 s not said to be structure) over the slalom, with the
+    odometry ``odometry_lag_s`` late (its pose stamped s is where the robot was at s - lag)."""
     world = slalom_world()
     t, poses = slalom(duration_s)
 
     def pose_at(s):
-        i = min(int(round(s / 0.001)), len(t) - 1)
+        i = min(max(int(round(s / 0.001)), 0), len(t) - 1)
         return poses[i]
 
     history = PoseHistory()
-    tracker = Tracker()
+    tracker = Tracker(params)
     moving: set[int] = set()
     scans = not_structure = 0
     for stamp in np.arange(0.1, duration_s, 0.1):
         for s in np.arange(max(stamp - 0.3, 0.0), stamp + 1e-9, 0.02):   # odometry at 50 Hz
-            history.add(round(float(s), 6), tuple(pose_at(s)))
+            history.add(round(float(s), 6), tuple(pose_at(s - odometry_lag_s)))
         scan = swept_scan(pose_at, float(stamp), world)
         if use_deskew:
             scan, pose = deskew(scan, history)
@@ -67,7 +70,9 @@ def moving_confirmed(use_deskew: bool, duration_s: float = 12.0) -> tuple[int, i
             pose = history.at(scan.stamp)
         scans += 1
         for tr in tracker.update(scan, pose, scan.stamp):
-            if tr.confirmed and math.hypot(tr.vx, tr.vy) > 0.2:
+            # (the free-space memory judges nothing in its first 1.2 s: the robot here drives
+            # from the first scan, where the live stack's stood while the services started)
+            if tr.confirmed and math.hypot(tr.vx, tr.vy) > 0.2 and stamp > 1.5:
                 moving.add(tr.id)
             not_structure += tr.confirmed and stamp > 2.0 and not tr.structure
     return len(moving), scans, not_structure
@@ -93,3 +98,16 @@ def test_without_de_skew_the_same_drive_makes_phantom_movers():
     """The failure the de-skew removes (so the test above can fail)."""
     moving, _, _ = moving_confirmed(use_deskew=False)
     assert moving >= 1
+
+
+def test_with_the_odometry_20_ms_late_static_structure_still_stands():
+    """At 1.5 rad/s, 20 ms of odometry lag turns every scan 1.7° off, one way in a left turn and
+    the other in a right: a face seen at a grazing angle, or a box's corner, lands where a scan
+    of the other turn saw through. Seen free only when every beam within the angle the two
+    turns allow passes it, it stands; with a fixed two beams (0.9°) a box's corner walked."""
+    moving, _, _ = moving_confirmed(use_deskew=True, odometry_lag_s=0.02)
+    assert moving == 0
+    p = load_params()
+    fixed = dataclasses.replace(p, static_evidence=dataclasses.replace(p.static_evidence,
+                                                                       timing_error_s=0.0))
+    assert moving_confirmed(use_deskew=True, odometry_lag_s=0.02, params=fixed)[0] >= 1
