@@ -97,5 +97,5 @@ class FreeSpaceMemory:
         seen = hits + frees
         return seen >= self.p.min_observations and frees <= self.p.max_free_fraction * seen
 
-    def is_static(self, points: np.ndarray, turn_rps: float = 0.0) -> bool:
-        return self.ready and self.judge(*self.evidence(points, turn_rps))
+    def is_static(self, points: np.ndarray) -> bool:
+        return self.ready and self.judge(*self.evidence(points))
