@@ -6,7 +6,9 @@ own variant) for one drawing of a scenario: batch seed S, run R, the very episod
 bench draws for (S, R). Its result comes from the sim's ground truth (``sim/truth``, recorded by
 ``dompi up`` in the run directory): success (the goal within tolerance, no contact), contact,
 time to the goal, path length, the closest a person came, how often the safety layer limited
-the robot, and the planner's cycle times after its warm-up. The same episodes then run in the
+the robot, and the planner's cycle times after its warm-up, beside the share of the host's CPU
+time that its hypervisor stole over the episode (a virtual machine's neighbours: every process
+of the stack stalls at once, and a planner cycle that waited counts as slow). The same episodes then run in the
 lockstep simulator with the tracker in the loop (``--lockstep tracker``, the default) so the
 two stand side by side in one table: the live number first, the lab number beside it.
 """
@@ -21,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import psutil
 
 from dompi.msgs import SAFETY_LIMITING
 
@@ -41,11 +44,13 @@ def run_live_episode(scenario: str, seed: int, run: int, out_dir: Path, timeout_
     # the stack's start-up, the episode's own limit, the shutdown: past that it hangs
     limit = timeout_s or (episode.timeout_s + 90.0)
     argv += ["--timeout", f"{episode.timeout_s + 60.0:g}"]
+    cpu0 = psutil.cpu_times()
     with open(run_dir.with_suffix(".log"), "wb") as log:
         try:
             rc = subprocess.run(argv, stdout=log, stderr=subprocess.STDOUT, timeout=limit).returncode
         except subprocess.TimeoutExpired:
             rc = None
+    host = _host_cpu(cpu0, psutil.cpu_times())
     try:
         outcome = json.loads((run_dir / "outcome.json").read_text())
     except (OSError, ValueError):
@@ -73,9 +78,22 @@ def run_live_episode(scenario: str, seed: int, run: int, out_dir: Path, timeout_
         "startup_s": outcome.get("startup_s"),
         "restarts": outcome.get("restarts") or {},
         "planner_cycles": outcome.get("planner_cycles"),
+        "host_cpu": host,
         "trajectory": trail, "pedestrian_tracks": people if people is not None and people.size else None,
         "run_dir": str(run_dir),
     }
+
+
+def _host_cpu(before, after) -> dict:
+    """The whole host's CPU time over an episode, in % of all cores: busy, and stolen by the
+    hypervisor (``steal``, Linux; 0 where the platform does not count it)."""
+    d = {f: getattr(after, f) - getattr(before, f) for f in before._fields}
+    total = sum(d.values())
+    if total <= 0:
+        return {"busy_pct": None, "steal_pct": None}
+    idle = d.get("idle", 0.0) + d.get("iowait", 0.0)
+    return {"busy_pct": round(100.0 * (total - idle) / total, 1),
+            "steal_pct": round(100.0 * d.get("steal", 0.0) / total, 1)}
 
 
 def _live_row(eps: list[dict]) -> dict:
@@ -93,6 +111,8 @@ def _live_row(eps: list[dict]) -> dict:
         "planner_cycle_p99_ms_max": max((c["cycle_p99_ms"] for c in cycles), default=None),
         "planner_cycle_max_ms": max((c["cycle_max_ms"] for c in cycles), default=None),
         "planner_slow_cycles": sum(c["slow_cycles"] for c in cycles) if cycles else None,
+        "host_steal_pct_max": max((e["host_cpu"]["steal_pct"] for e in eps
+                                   if (e.get("host_cpu") or {}).get("steal_pct") is not None), default=None),
     }
 
 
@@ -112,19 +132,20 @@ def _lockstep_row(eps: list[EpisodeResult]) -> dict:
 def format_table(rows: list[dict], title: str) -> str:
     out = [f"### {title}\n",
            "| scenario | bench | runs | success % | collision % | time to goal s | path m | "
-           "closest person m | planner cycle p99 / max ms (slow) |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "closest person m | planner cycle p99 / max ms (slow) | host CPU stolen % (worst) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         live, lab = r["live"], r["lockstep"]
         cyc = (f"{_fmt(live['planner_cycle_p99_ms_max'], 1)} / {_fmt(live['planner_cycle_max_ms'], 1)} "
                f"({live['planner_slow_cycles'] if live['planner_slow_cycles'] is not None else '–'})")
         out.append(f"| {r['scenario']} | **live** | {live['runs']} | **{live['success_pct']:.0f}** | "
                    f"**{live['collision_pct']:.0f}** | {_fmt(live['time_to_goal_s'], 1)} | "
-                   f"{_fmt(live['path_length_m'], 1)} | {_fmt(live['min_ped_gap_m_worst'])} | {cyc} |")
+                   f"{_fmt(live['path_length_m'], 1)} | {_fmt(live['min_ped_gap_m_worst'])} | {cyc} | "
+                   f"{_fmt(live.get('host_steal_pct_max'), 1)} |")
         if lab is not None:
             out.append(f"| | lockstep ({r['lockstep_tracks']}) | {lab['runs']} | {lab['success_pct']:.0f} | "
                        f"{lab['collision_pct']:.0f} | {_fmt(lab['time_to_goal_s'], 1)} | "
-                       f"{_fmt(lab['path_length_m'], 1)} | {_fmt(lab['min_ped_gap_m_worst'])} | – |")
+                       f"{_fmt(lab['path_length_m'], 1)} | {_fmt(lab['min_ped_gap_m_worst'])} | – | – |")
     return "\n".join(out)
 
 

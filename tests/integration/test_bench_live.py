@@ -27,6 +27,9 @@ def test_bench_live_drives_static_to_its_goal_without_a_map_and_puts_lockstep_be
     assert live["collision"] is False and live["path_length_m"] > 9.5
     cycles = live["planner_cycles"]
     assert cycles["cycles"] > 100 and cycles["cycle_max_ms"] > 0
+    # the host's CPU over the episode: the stack kept it busy; steal is a share, not a guess
+    host = live["host_cpu"]
+    assert 0.0 < host["busy_pct"] <= 100.0 and 0.0 <= host["steal_pct"] <= host["busy_pct"]
     (lab,) = doc["lockstep"]
     assert (lab["scenario"], lab["seed"], lab["run"]) == ("static", 0, 0)   # the same drawing
     row = doc["aggregate"][0]

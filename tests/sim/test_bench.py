@@ -181,3 +181,15 @@ def test_planner_variants_carry_their_overrides_and_unknown_names_are_refused():
     assert not make_planner("mppi").dynamic
     with pytest.raises(UserError, match="unknown planner 'dwb'.*do_mppi_long"):
         make_planner("dwb")
+
+
+def test_the_live_bench_reports_the_hosts_busy_and_stolen_cpu_as_shares_of_the_episode():
+    from collections import namedtuple
+
+    from sim.bench.live import _host_cpu
+
+    T = namedtuple("T", "user system idle iowait steal")
+    before, after = T(100, 20, 500, 5, 10), T(130, 30, 550, 5, 30)   # 30+10+50+0+20 = 110 s
+    host = _host_cpu(before, after)
+    assert host == {"busy_pct": round(100 * 60 / 110, 1), "steal_pct": round(100 * 20 / 110, 1)}
+    assert _host_cpu(before, before) == {"busy_pct": None, "steal_pct": None}
