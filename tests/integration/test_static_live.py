@@ -75,9 +75,8 @@ def test_no_confirmed_moving_track_on_static_structure_while_driving_and_turning
         # filter no longer learning the encoders' lag as gyro bias, still 1 of 12, at the same
         # place (the south wall past the box's shadow). With the free-space test's angle grown
         # with the turn rate (a scan's heading is off by turn rate times the clocks' error): none
-        # in 38 drives alone. The issue's goal is none; one is still allowed until more drives
-        # (and a busy machine) say the rate is zero and not merely lower.
-        assert len(phantoms) <= 1, f"confirmed moving tracks on static structure: {phantoms}"
+        # in 70 drives, 12 of them beside two lockstep benches that kept both cores busy. None.
+        assert not phantoms, f"confirmed moving tracks on static structure: {phantoms}"
         print(f"confirmed movers on structure this drive: {phantoms}")
     finally:
         node.close()
