@@ -36,6 +36,9 @@ from dompi.msgs import Scan
 
 from .params import StaticEvidenceParams
 
+# Scans further apart than this (a stream that stalled) say nothing about the turn rate now.
+TURN_RATE_MAX_GAP_S = 1.0
+
 
 class FreeSpaceMemory:
     def __init__(self, p: StaticEvidenceParams):
@@ -49,7 +52,7 @@ class FreeSpaceMemory:
             return 0.0
         t0, p0 = self.scans[-1][0], self.scans[-1][1]
         dt = stamp - t0
-        if not 0.0 < dt <= 1.0:
+        if not 0.0 < dt <= TURN_RATE_MAX_GAP_S:
             return 0.0
         return math.remainder(float(pose[2]) - float(p0[2]), 2 * math.pi) / dt
 
