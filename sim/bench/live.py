@@ -8,9 +8,10 @@ bench draws for (S, R). Its result comes from the sim's ground truth (``sim/trut
 time to the goal, path length, the closest a person came, how often the safety layer limited
 the robot, and the planner's cycle times after its warm-up, beside the share of the host's CPU
 time that its hypervisor stole over the episode (a virtual machine's neighbours: every process
-of the stack stalls at once, and a planner cycle that waited counts as slow). The same episodes then run in the
-lockstep simulator with the tracker in the loop (``--lockstep tracker``, the default) so the
-two stand side by side in one table: the live number first, the lab number beside it.
+of the stack stalls at once, and a planner cycle that waited counts as slow). The same
+episodes then run in the lockstep simulator with the tracker in the loop (``--lockstep
+tracker``, the default) so the two stand side by side in one table: the live number first, the
+lab number beside it.
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ def _live_row(eps: list[dict]) -> dict:
         "planner_cycle_max_ms": max((c["cycle_max_ms"] for c in cycles), default=None),
         "planner_slow_cycles": sum(c["slow_cycles"] for c in cycles) if cycles else None,
         "host_steal_pct_max": max((e["host_cpu"]["steal_pct"] for e in eps
-                                   if (e.get("host_cpu") or {}).get("steal_pct") is not None), default=None),
+                                   if e["host_cpu"]["steal_pct"] is not None), default=None),
     }
 
 
@@ -141,7 +142,7 @@ def format_table(rows: list[dict], title: str) -> str:
         out.append(f"| {r['scenario']} | **live** | {live['runs']} | **{live['success_pct']:.0f}** | "
                    f"**{live['collision_pct']:.0f}** | {_fmt(live['time_to_goal_s'], 1)} | "
                    f"{_fmt(live['path_length_m'], 1)} | {_fmt(live['min_ped_gap_m_worst'])} | {cyc} | "
-                   f"{_fmt(live.get('host_steal_pct_max'), 1)} |")
+                   f"{_fmt(live['host_steal_pct_max'], 1)} |")
         if lab is not None:
             out.append(f"| | lockstep ({r['lockstep_tracks']}) | {lab['runs']} | {lab['success_pct']:.0f} | "
                        f"{lab['collision_pct']:.0f} | {_fmt(lab['time_to_goal_s'], 1)} | "
