@@ -12,6 +12,7 @@ zenoh:
   listen: []                   # extra endpoints a peer listens on
   connect_retry_s: 1.0         # wait between attempts while the router is unreachable
   connect_timeout_s: 1.0       # give up one attempt after this long
+  wait_before_drop_ms: 20.0    # a publish waits this long for a full link queue, then drops (Zenoh: 1)
   router_config: config/zenoh-router.json5
   certs: ""                    # a `dompi certs` directory: mutual TLS to a tls/ router (DOMPI_CERTS)
   identity: ""                 # the certificate to show; "" = <service>.<robot>, viz, or operator

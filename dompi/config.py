@@ -141,6 +141,9 @@ class ZenohParams:
     listen: list[str] = param([])
     connect_retry_s: float = param(1.0, gt=0.0)
     connect_timeout_s: float = param(1.0, gt=0.0)
+    # Zenoh drops a message whose link queue stays full this long; its 1 ms is shorter than a
+    # loaded host keeps the sending thread descheduled. Under one control period (50 ms).
+    wait_before_drop_ms: float = param(20.0, gt=0.0, le=1000.0)
     router_config: str = param("config/zenoh-router.json5")
     certs: str = param("")        # a `dompi certs` directory: mutual TLS (the secure profile)
     identity: str = param("")     # the certificate to present ("" = the node's own)

@@ -40,6 +40,8 @@ from .msgs import DecodeError, Message
 # Upper bound on how late the dispatch loop notices a stop request made by a signal handler,
 # which must not take locks (it may interrupt the very thread that holds them).
 _POLL_S = 0.05
+# How long a publish waits for a full link queue before Zenoh drops the message (microseconds).
+DROP_WAIT_KEY = "transport/link/tx/queue/congestion_control/drop/wait_before_drop"
 
 
 @dataclass
@@ -145,6 +147,7 @@ class Node:
         cfg.insert_json5("connect/retry", json.dumps({"period_init_ms": 200, "period_max_ms": 1000,
                                                       "period_increase_factor": 1.5}))
         cfg.insert_json5("scouting/multicast/enabled", "false")
+        cfg.insert_json5(DROP_WAIT_KEY, str(int(round(z.wait_before_drop_ms * 1000))))
         if self.mode == "peer":
             # A peer listens on every interface by default; keep it on loopback unless told.
             cfg.insert_json5("listen/endpoints", json.dumps(z.listen or ["tcp/127.0.0.1:0"]))

@@ -27,7 +27,7 @@ import zenoh
 
 from . import logs, secure
 from .config import ConfigError, load
-from .node import _short
+from .node import DROP_WAIT_KEY, _short
 
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
 _TLS_REFUSAL = re.compile(r"WARN .*zenoh_link_tls\S*: (.*?)(?:\. Hint:.*)?$")
@@ -102,12 +102,14 @@ def effective_config(cfg: zenoh.Config, secure_profile: bool) -> dict:
            "connect": {"endpoints": json.loads(cfg.get_json("connect/endpoints"))},
            "scouting": {"multicast": {"enabled": False},
                         "gossip": {"enabled": json.loads(cfg.get_json("scouting/gossip/enabled"))}},
-           "timestamping": _pruned(json.loads(cfg.get_json("timestamping")))}
+           "timestamping": _pruned(json.loads(cfg.get_json("timestamping"))),
+           "transport": {"link": {"tx": {"queue": {"congestion_control": {"drop": {
+               "wait_before_drop": json.loads(cfg.get_json(DROP_WAIT_KEY))}}}}}}}
     if secure_profile:
         retry = _pruned(json.loads(cfg.get_json("connect/retry")))
         if retry:
             out["connect"]["retry"] = retry
-        out["transport"] = {"link": {"tls": _pruned(json.loads(cfg.get_json("transport/link/tls")))}}
+        out["transport"]["link"]["tls"] = _pruned(json.loads(cfg.get_json("transport/link/tls")))
         out["access_control"] = json.loads(cfg.get_json("access_control"))
     return out
 

@@ -126,3 +126,26 @@ def test_timer_errors_are_counted(make_node):
 def test_bad_timer_period_is_refused(make_node):
     with pytest.raises(ValueError, match="period"):
         make_node("t").timer(0.0, lambda: None)
+
+
+def test_a_publish_waits_for_a_full_link_queue_as_the_params_say():
+    """Zenoh's own 1 ms lost a few percent of a 500 Hz stream on a loaded 2-core host; the
+    session a node opens waits zenoh.wait_before_drop_ms, and an override reaches it."""
+    from dompi.node import DROP_WAIT_KEY
+
+    assert Node("w", load(env={})).zenoh_config().get_json(DROP_WAIT_KEY) == "20000"
+    cfg = load(env={"DOMPI__ZENOH__WAIT_BEFORE_DROP_MS": "2.5"})
+    assert Node("w", cfg).zenoh_config().get_json(DROP_WAIT_KEY) == "2500"
+
+
+def test_the_router_file_waits_as_long_as_the_nodes():
+    """The router forwards with its own queues: config/zenoh-router.json5 gives them the nodes'
+    wait, and the config the router writes out for zenohd keeps it."""
+    from dompi.node import DROP_WAIT_KEY
+    from dompi.router import effective_config, router_config
+
+    params = load(env={})
+    cfg = router_config(params.resolve(params.zenoh.router_config))
+    assert int(cfg.get_json(DROP_WAIT_KEY)) == round(params.zenoh.wait_before_drop_ms * 1000)
+    drop = effective_config(cfg, False)["transport"]["link"]["tx"]["queue"]["congestion_control"]
+    assert drop == {"drop": {"wait_before_drop": 20000}}
