@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 
 # One numba thread per test process (and per process it starts): a parallel region waits for
 # its slowest thread, so on a loaded 2-core machine a descheduled thread stalls every kernel and
@@ -50,6 +51,7 @@ class Proc:
     """A helper or CLI process whose stdout lines and stderr are collected in files."""
 
     def __init__(self, argv: list[str], env: dict, workdir: Path, name: str):
+        self.name = name
         self.out_path = workdir / f"{name}.out"
         self.err_path = workdir / f"{name}.err"
         self._out = open(self.out_path, "wb")
@@ -81,8 +83,13 @@ class Proc:
         try:
             self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
+            # a node prints every thread's stack on SIGUSR1 (dompi.node): say where it hung
+            self.popen.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
             self.popen.kill()
             self.popen.wait()
+            print(f"{self.name} did not end on SIGTERM; its stderr:\n{self.stderr()[-6000:]}",
+                  file=sys.stderr)
             return float("inf")
         return time.monotonic() - t0
 
