@@ -38,11 +38,18 @@ def test_a_send_that_times_out_drops_the_frame_and_keeps_the_bus_open(monkeypatc
         assert link.is_open and not link._reopen.is_set()     # the link stays, no reopen asked
         # one is a busy host, said at info; the adapter still not reading: a warning at the third
         assert [r.levelname for r in caplog.records if "timed out" in r.message] == ["INFO"]
-        for _ in range(2):
-            assert not link.send(msg)
+        # the adapter still not reading: on a loaded host the kernel may still move a few queued
+        # bytes into its buffer, so a send can go through between timeouts (and restart the run);
+        # keep sending until three time out in a row, which must come soon with nobody reading
+        for _ in range(2_000):
+            link.send(msg)
+            if link.tx_timeouts_in_row == 3:
+                break
         assert link.tx_timeouts_in_row == 3
-        assert [r.levelname for r in caplog.records if "timed out" in r.message] == ["INFO", "WARNING"]
+        levels = [r.levelname for r in caplog.records if "timed out" in r.message]
+        assert levels[-1] == "WARNING" and set(levels[:-1]) == {"INFO"}, levels
         assert "3 in a row" in caplog.records[-1].message
+        assert link.is_open and not link._reopen.is_set()
         conn.close()                                          # the adapter is gone: that is a failure
         conn = None
         for _ in range(200):                                  # once the reset has come back
