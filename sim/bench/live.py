@@ -87,9 +87,10 @@ def run_live_episode(scenario: str, seed: int, run: int, out_dir: Path, timeout_
 
 def _host_cpu(before, after) -> dict:
     """The whole host's CPU time over an episode, in % of all cores: busy, and stolen by the
-    hypervisor (``steal``, Linux; 0 where the platform does not count it)."""
+    hypervisor (``steal``, Linux; 0 where the platform does not count it). Linux already counts
+    ``guest`` and ``guest_nice`` inside ``user`` and ``nice``, so they are not added twice."""
     d = {f: getattr(after, f) - getattr(before, f) for f in before._fields}
-    total = sum(d.values())
+    total = sum(v for f, v in d.items() if f not in ("guest", "guest_nice"))
     if total <= 0:
         return {"busy_pct": None, "steal_pct": None}
     idle = d.get("idle", 0.0) + d.get("iowait", 0.0)

@@ -193,3 +193,7 @@ def test_the_live_bench_reports_the_hosts_busy_and_stolen_cpu_as_shares_of_the_e
     host = _host_cpu(before, after)
     assert host == {"busy_pct": round(100 * 60 / 110, 1), "steal_pct": round(100 * 20 / 110, 1)}
     assert _host_cpu(before, before) == {"busy_pct": None, "steal_pct": None}
+    # guest time is already inside user (Linux): counting it again would shrink every share
+    G = namedtuple("G", "user system idle iowait steal guest")
+    host = _host_cpu(G(100, 20, 500, 5, 10, 50), G(130, 30, 550, 5, 30, 70))
+    assert host == {"busy_pct": round(100 * 60 / 110, 1), "steal_pct": round(100 * 20 / 110, 1)}
