@@ -13,7 +13,7 @@ def test_demo_prints_a_result_and_leaves_a_recording(tmp_path):
     rrd = tmp_path / "demo.rrd"
     proc = subprocess.run([sys.executable, "-m", "dompi", "demo", "--count", "100",
                            "--rerun", str(rrd)], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "bus: every message arrived" in proc.stdout
     assert "crossing_walk with do_mppi: success" in proc.stdout
     assert "result: the bus delivered everything and the robot reached B safely" in proc.stdout
