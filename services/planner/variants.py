@@ -5,10 +5,12 @@ service runs any of them (``planner.service.variant``)."""
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 from dompi.config import parse_section
 
-from .params import PlannerParams
+if TYPE_CHECKING:                        # the parameters import the critics (numba): not for names
+    from .params import PlannerParams
 
 VARIANTS = {
     "do_mppi_band": {"dynamic_obstacles": {"safety_band_m": 0.8}},
@@ -48,6 +50,8 @@ def merge(base: dict, extra: dict) -> dict:
 
 def apply(raw_planner_section: dict, name: str) -> PlannerParams:
     """The planner section with variant ``name``'s overrides (none for do_mppi and mppi)."""
+    from .params import PlannerParams
+
     return parse_section(PlannerParams, merge(raw_planner_section or {}, VARIANTS.get(name, {})), "planner")
 
 

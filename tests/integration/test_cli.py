@@ -148,6 +148,16 @@ def test_help_lists_every_scenario_and_planner_name(capsys):
         assert not missing, (argv, missing)
 
 
+def test_the_cli_parses_without_importing_the_planner():
+    """Every container's healthcheck is `dompi health`: a probe that imported the planner's
+    critics (numba) cost about 0.9 s of CPU and timed out inside a busy container."""
+    code = ("import sys; from dompi.cli.main import build_parser; build_parser().parse_args(['health', 'sim']); "
+            "print(' '.join(m for m in ('numba', 'services.planner.params', 'scipy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"imported for a parse: {out.stdout}"
+
+
 def test_a_bad_number_is_an_argument_error(capsys):
     with pytest.raises(SystemExit) as done:
         build_parser().parse_args(["goal", "one", "2"])
