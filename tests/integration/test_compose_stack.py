@@ -49,16 +49,42 @@ def _run(*argv, timeout=600, check=True) -> subprocess.CompletedProcess:
     return r
 
 
+def _containers() -> dict[str, str]:
+    """Each service's container id, found by compose's labels with the docker CLI in one call:
+    `docker-compose ps` is a Python program that costs about 1 s of CPU a call, and polling it
+    for every service made the test itself a core's load beside the stack it waits for."""
+    out = _run("docker", "ps", "-a", "--filter", f"label=com.docker.compose.project={ENV['COMPOSE_PROJECT_NAME']}",
+               "--format", '{{.ID}} {{.Label "com.docker.compose.service"}}').stdout
+    return {service: cid for cid, _, service in (line.partition(" ") for line in out.splitlines())}
+
+
 def _container(service: str) -> str:
-    return _run(*COMPOSE, "ps", "-q", service).stdout.strip()
+    return _containers().get(service, "")
+
+
+def _state(service: str) -> dict | None:
+    """docker's State of the service's container; None when it has none."""
+    cid = _container(service)
+    return json.loads(_run("docker", "inspect", cid).stdout)[0]["State"] if cid else None
+
+
+def _all_healthy(services) -> bool:
+    """Whether every service's container reports healthy: one `docker ps` and one `docker inspect`."""
+    ids = _containers()
+    if any(s not in ids for s in services):
+        return False
+    states = json.loads(_run("docker", "inspect", *(ids[s] for s in services)).stdout)
+    return all(_status(st["State"]) == "healthy" for st in states)
+
+
+def _status(state: dict | None) -> str:
+    if state is None:
+        return "absent"
+    return (state.get("Health") or {}).get("Status", state["Status"])
 
 
 def _health(service: str) -> str:
-    cid = _container(service)
-    if not cid:
-        return "absent"
-    state = json.loads(_run("docker", "inspect", cid).stdout)[0]["State"]
-    return (state.get("Health") or {}).get("Status", state["Status"])
+    return _status(_state(service))
 
 
 def _rfc3339(text: str) -> float:
@@ -69,13 +95,31 @@ def _rfc3339(text: str) -> float:
     return base + (float("0." + frac) if frac else 0.0)
 
 
-def _wait(pred, timeout: float, what: str, poll: float = 0.5):
+def _wait(pred, timeout: float, what: str, poll: float = 0.5, explain=None):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if pred():
             return
         time.sleep(poll)
-    raise AssertionError(f"timed out after {timeout:g} s waiting for {what}")
+    raise AssertionError(f"timed out after {timeout:g} s waiting for {what}"
+                         + (f"\n{explain()}" if explain else ""))
+
+
+def _health_report(services) -> str:
+    """Each service's health, and for one that is not healthy its last health probes and log
+    lines: a red run on a slow host then says which service and why, not only that one was late."""
+    lines = []
+    for s in services:
+        state = _state(s)
+        status = _status(state)
+        lines.append(f"{s}: {status}")
+        if status in ("healthy", "absent"):
+            continue
+        for probe in (state.get("Health") or {}).get("Log", [])[-3:]:
+            lines.append(f"  probe rc {probe.get('ExitCode')}: {probe.get('Output', '').strip()[-300:]}")
+        logs = _run("docker", "logs", "--tail", "15", _container(s), check=False)
+        lines += ["  | " + ln for ln in (logs.stdout + logs.stderr).splitlines()[-15:]]
+    return "\n".join(lines)
 
 
 @pytest.fixture(scope="module")
@@ -94,11 +138,32 @@ def built():
     _run("bash", "scripts/compose-up", "--down", check=False)
 
 
+def _ports_taken_on_the_host() -> list[str]:
+    """The host network is shared: a process left listening on the stack's ports (the router,
+    the sim's chassis and lidar) would make a container fail to bind and never turn healthy."""
+    import psutil
+    taken = []
+    for c in psutil.net_connections(kind="tcp"):
+        if c.status == psutil.CONN_LISTEN and c.laddr.port in (7447, 5760, 5761):
+            try:
+                who = psutil.Process(c.pid).cmdline() if c.pid else ["?"]
+            except psutil.NoSuchProcess:
+                who = ["(gone)"]
+            taken.append(f"port {c.laddr.port}: pid {c.pid} {' '.join(who)[:120]}")
+    return taken
+
+
 def test_sim_profile_in_containers_reaches_the_goal_and_survives_a_killed_planner(built):
+    taken = _ports_taken_on_the_host()
+    assert not taken, taken
     _run("bash", "scripts/compose-up", timeout=600)
     try:
-        _wait(lambda: all(_health(s) == "healthy" for s in SERVICES_SIM if s != "router"), 180,
-              "every service's healthcheck")
+        # about 60 s alone on a 2-core host; 300 s leaves a host twice as slow and loaded room
+        waited = [s for s in SERVICES_SIM if s != "router"]
+        t0 = time.monotonic()
+        _wait(lambda: _all_healthy(waited), 300, "every service's healthcheck", poll=2.0,
+              explain=lambda: _health_report(SERVICES_SIM))
+        print(f"every service healthy {time.monotonic() - t0:.0f} s after compose-up returned")
         cfg = load(env={k: v for k, v in os.environ.items() if not k.startswith("DOMPI")})
         truth: list[tuple[float, SimTruth]] = []
         node = Node("compose_watch", cfg, robot="r1", router="tcp/127.0.0.1:7447")
