@@ -30,7 +30,7 @@ x-python-service: &python-service
 
 x-health: &health
   interval: 5s
-  timeout: 3s
+  timeout: 10s                           # a Python probe (~0.5 s of CPU) in a busy container
   retries: 3
   start_period: 20s
 
