@@ -14,8 +14,11 @@
 x-python-service: &python-service
   build:
     context: .
+    network: host                        # the wheels scripts/compose-up serves on loopback
     args:
       BASE: ${DOMPI_BASE_IMAGE:-python:3.11-slim-bookworm}   # scripts/compose-up: dompi-base:bookworm offline
+      WHEELS: ${DOMPI_WHEELS:-}          # scripts/compose-up offline: http://127.0.0.1:<port>
+      WHEELS_STAMP: ${DOMPI_WHEELS_STAMP:-}
   image: dompi:latest
   network_mode: host
   restart: always                        # a crash or a `docker kill`: started again

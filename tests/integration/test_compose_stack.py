@@ -122,12 +122,23 @@ def _health_report(services) -> str:
     return "\n".join(lines)
 
 
+def _dangling_images() -> list[str]:
+    ls = _run("docker", "image", "ls", "--filter", "dangling=true", "--format", "{{.ID}}", check=False)
+    return ls.stdout.split() if ls.returncode == 0 else []
+
+
 @pytest.fixture(scope="module")
 def built():
     _need_root()
+    # the image this build replaces (a code change since) is left untagged, and that is all
+    dangling_before = set(_dangling_images()) | set(_run("docker", "image", "ls", "-q", "dompi:latest",
+                                                          check=False).stdout.split())
     t0 = time.monotonic()
     _run("bash", "scripts/compose-up", "--build-only", timeout=2400)
     print(f"compose-up --build-only: {time.monotonic() - t0:.0f} s")
+    # one image and no staged copy of the venv beside it: a build stage of its own left a 2.5 GB
+    # untagged image, and the build then needed 6.8 GB of disk at its peak
+    assert not set(_dangling_images()) - dangling_before, _run("docker", "image", "ls").stdout
     t1 = time.monotonic()
     _run("bash", "scripts/compose-up", "--build-only", timeout=600)      # cached: seconds
     print(f"again, nothing changed: {time.monotonic() - t1:.0f} s")
