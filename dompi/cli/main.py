@@ -439,6 +439,10 @@ def _bench_encounters(bsub) -> None:
                         "(planner.service.variant in config/params.yaml)")
     p.add_argument("--safety", default="on", choices=["on", "off"],
                    help="the safety layer between planner and robot (default on, as on the robot)")
+    p.add_argument("--ranges", metavar="FILE", default="",
+                   help="a dev probe: a YAML file shaped like families.yaml whose keys replace its "
+                        "ranges (e.g. sim/encounters/probes/narrow_corridor_head_on.yaml); only "
+                        "with --split dev")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: 2)")
     p.add_argument("--foresight", action="store_true",
                    help="judge every contact with blind people: could a robot at the planner's "

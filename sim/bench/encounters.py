@@ -19,6 +19,7 @@ import numpy as np
 from ..encounters import SPLITS, key, names
 from .batch import _mean, _safety_share, run_batch, to_json
 from .result import EpisodeResult
+from dompi.errors import UserError
 from dompi.msgs import SAFETY_LIMITING
 
 QUICK_RUNS = 8
@@ -165,14 +166,19 @@ def run(args) -> int:
     planner = args.planner or default_planner()
     seed = SPLITS[args.split]
     workers = args.workers or min(os.cpu_count() or 1, 2)
-    keys = [key(f, args.people) for f in families]
+    ranges = getattr(args, "ranges", "") or ""
+    if ranges and args.split != "dev":
+        raise UserError("--ranges narrows the draw for a dev probe: it needs --split dev (the eval "
+                        "split is families.yaml's own draw)")
+    keys = [key(f, args.people, ranges) for f in families]
     episodes = run_batch(keys, [planner], runs, seed, workers, args.tracks,
                          progress=not args.no_progress, safety=args.safety == "on", keep_all=True)
     if args.foresight:
         judge_contacts(episodes, workers, not args.no_progress)
     rows = aggregate(episodes)
     title = (f"{planner}, {args.people} people, tracks: {args.tracks}, safety layer {args.safety}, "
-             f"{args.split} split (batch seed {seed}), {runs} runs per family")
+             f"{args.split} split (batch seed {seed}), {runs} runs per family"
+             + (f", ranges from {ranges}" if ranges else ""))
     table = format_table(rows, title)
     print(table)
     out = Path(args.out)
@@ -180,7 +186,7 @@ def run(args) -> int:
     out.with_suffix(".md").write_text(table + "\n")
     command = {"family": families, "runs": runs, "split": args.split, "seed": seed,
                "people": args.people, "tracks": args.tracks, "planner": planner,
-               "safety": args.safety, "foresight": args.foresight}
+               "safety": args.safety, "foresight": args.foresight, "ranges": ranges or None}
     out.with_suffix(".json").write_text(to_json(episodes, rows, command))
     figures = [] if args.no_plot else plot_worst(episodes, rows, str(out))
     print(f"\nwrote {out.with_suffix('.md')}, {out.with_suffix('.json')}"

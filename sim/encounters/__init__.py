@@ -33,9 +33,36 @@ PEOPLE = ("blind", "reactive")
 PREFIX = "encounter:"
 
 
-@functools.lru_cache(maxsize=1)
-def spec() -> dict:
-    return yaml.safe_load(SPEC_FILE.read_text())
+@functools.lru_cache(maxsize=8)
+def spec(ranges: str = "") -> dict:
+    """families.yaml, with a dev probe's ``ranges`` file (a path; "" for none) merged over it."""
+    base = yaml.safe_load(SPEC_FILE.read_text())
+    return merge_ranges(base, _read_ranges(ranges), ranges) if ranges else base
+
+
+def _read_ranges(path: str) -> dict:
+    try:
+        raw = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise UserError(f"encounter ranges {path}: {exc}") from None
+    if not isinstance(raw, dict):
+        raise UserError(f"encounter ranges {path}: a mapping like families.yaml's is needed")
+    return raw
+
+
+def merge_ranges(base: dict, over: dict, where: str, _at: str = "") -> dict:
+    """``over`` laid on ``base`` key by key: a mapping goes deeper, anything else replaces. A key
+    families.yaml does not have is refused by name (a typo would leave the draw as it was)."""
+    out = dict(base)
+    for k, v in over.items():
+        name = f"{_at}.{k}" if _at else str(k)
+        if k not in base:
+            raise UserError(f"encounter ranges {where}: no key {name} in families.yaml")
+        if isinstance(base[k], dict) != isinstance(v, dict):
+            raise UserError(f"encounter ranges {where}: {name} must be "
+                            + ("a mapping" if isinstance(base[k], dict) else "a value or a list"))
+        out[k] = merge_ranges(base[k], v, where, name) if isinstance(v, dict) else v
+    return out
 
 
 def names() -> list[str]:
@@ -49,30 +76,34 @@ def split_of(seed: int) -> str:
 class Family(Draws):
     """One family as a scenario: ``episode(seed, rng)`` draws one encounter."""
 
-    def __init__(self, name: str, people: str = "blind"):
+    def __init__(self, name: str, people: str = "blind", ranges: str = ""):
         if name not in spec()["families"]:
             raise UserError(f"unknown encounter family {name!r} (known: {', '.join(names())})")
         if people not in PEOPLE:
             raise UserError(f"unknown kind of people {people!r} (known: {', '.join(PEOPLE)})")
-        self.family, self.people = name, people
+        spec(ranges)                     # a bad ranges file is refused here, before any worker
+        self.family, self.people, self.ranges = name, people, ranges
         self.name = name if people == "blind" else f"{name} ({people})"
-        self.description = f"encounter family {name}, {people} people"
-        self.source = key(name, people)
+        self.description = f"encounter family {name}, {people} people" + (
+            f", ranges from {ranges}" if ranges else "")
+        self.source = key(name, people, ranges)
 
     def episode(self, seed: int, rng: np.random.Generator) -> Episode:
         # the family's own stream, so that run i of two families is not the same draw
         rng = np.random.default_rng([int(rng.integers(2**62)), zlib.crc32(self.family.encode())])
-        return build(self.family, self.people, seed, rng, self.name)
+        return build(self.family, self.people, seed, rng, self.name, self.ranges)
 
 
-def key(name: str, people: str = "blind") -> str:
-    """The bench's name for a family: ``encounter:head_on`` or ``encounter:head_on+reactive``."""
-    return PREFIX + name + ("" if people == "blind" else f"+{people}")
+def key(name: str, people: str = "blind", ranges: str = "") -> str:
+    """The bench's name for a family: ``encounter:head_on``, ``encounter:head_on+reactive``, and
+    with a dev probe's ranges file ``encounter:head_on@probes/narrow.yaml``."""
+    return PREFIX + name + ("" if people == "blind" else f"+{people}") + (f"@{ranges}" if ranges else "")
 
 
 def from_key(text: str) -> Family:
-    name, _, people = text[len(PREFIX):].partition("+")
-    return Family(name, people or "blind")
+    text, _, ranges = text[len(PREFIX):].partition("@")
+    name, _, people = text.partition("+")
+    return Family(name, people or "blind", ranges)
 
 
 def load(name_or_path: str):
@@ -81,8 +112,9 @@ def load(name_or_path: str):
     return from_key(name_or_path) if name_or_path.startswith(PREFIX) else load_scenario(name_or_path)
 
 
-def build(family: str, people: str, seed: int, rng: np.random.Generator, label: str) -> Episode:
-    s = spec()
+def build(family: str, people: str, seed: int, rng: np.random.Generator, label: str,
+          ranges: str = "") -> Episode:
+    s = spec(ranges)
     fam = s["families"][family]
     kinds = fam["layouts"]
     kind = kinds[int(rng.integers(len(kinds)))]
@@ -117,4 +149,5 @@ def build(family: str, people: str, seed: int, rng: np.random.Generator, label: 
                                             "layout": lay.kind, "turn": lay.turn,
                                             "width_m": round(lay.width_m, 3),
                                             "length_m": round(lay.length_m, 3),
-                                            "free_path_s": free_s})
+                                            "free_path_s": free_s,
+                                            **({"ranges": ranges} if ranges else {})})

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -54,6 +56,47 @@ def test_the_split_rule_and_the_kinds_of_people():
         Family("head_in")
     with pytest.raises(UserError, match="unknown kind of people"):
         Family("head_on", "polite")
+
+
+PROBES = Path(__file__).resolve().parents[2] / "sim" / "encounters" / "probes"
+
+
+def test_a_ranges_file_narrows_the_draw_and_leaves_the_rest_of_families_yaml():
+    """A dev probe's file replaces only the keys it names: every head_on run in a corridor of
+    1.8-2.0 m, the walkers' own ranges as families.yaml draws them."""
+    narrow = str(PROBES / "narrow_corridor_head_on.yaml")
+    eps = [scenario_episode(key("head_on", ranges=narrow), 0, run) for run in range(12)]
+    assert {e.meta["layout"] for e in eps} == {"corridor"}
+    assert all(1.8 <= e.meta["width_m"] <= 2.0 and e.meta["ranges"] == narrow for e in eps)
+    plain = [scenario_episode(key("head_on"), 0, run).meta for run in range(12)]
+    assert {m["layout"] for m in plain} != {"corridor"} and "ranges" not in plain[0]
+    lo, hi = 0.6, 1.4                                   # head_on.speed_mps, not in the file
+    assert all(lo <= p.speed_mps <= hi for e in eps for p in e.pedestrians)
+    again = from_key(key("head_on", ranges=narrow))
+    assert again.ranges == narrow and again.family == "head_on" and again.people == "blind"
+
+
+def test_a_ranges_file_with_a_key_families_yaml_lacks_is_refused_by_name(tmp_path):
+    bad = tmp_path / "typo.yaml"
+    bad.write_text("families:\n  head_on:\n    speed_mps: [0.5, 0.6]\n    ofset_m: [0, 0]\n")
+    with pytest.raises(UserError, match=r"no key families\.head_on\.ofset_m in families.yaml"):
+        Family("head_on", ranges=str(bad))
+    bad.write_text("layouts: [corridor]\n")
+    with pytest.raises(UserError, match="layouts must be a mapping"):
+        Family("head_on", ranges=str(bad))
+    bad.write_text("- 1\n")
+    with pytest.raises(UserError, match="a mapping like families.yaml's"):
+        Family("head_on", ranges=str(bad))
+
+
+def test_the_bench_refuses_a_ranges_file_on_the_eval_split():
+    from dompi.cli.main import build_parser
+    from sim.bench.encounters import run
+
+    args = build_parser().parse_args(["bench", "encounters", "--family", "head_on", "--ranges",
+                                      str(PROBES / "narrow_corridor_head_on.yaml")])
+    with pytest.raises(UserError, match="needs --split dev"):
+        run(args)
 
 
 def test_a_robot_that_ignores_people_meets_them_in_the_families_that_cross_its_way():
