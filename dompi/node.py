@@ -19,7 +19,6 @@ Typical use::
 from __future__ import annotations
 
 import argparse
-import faulthandler
 import gc
 import json
 import queue
@@ -296,9 +295,6 @@ class Node:
         if install_signals and threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, self._on_signal)
             signal.signal(signal.SIGTERM, self._on_signal)
-            # an operator (or a test) asks a node that will not end where it is: every
-            # thread's stack on stderr, and the node runs on
-            faulthandler.register(signal.SIGUSR1, all_threads=True)
         try:
             if self.open():
                 self._dispatch_until_stopped()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import signal
 
 # One numba thread per test process (and per process it starts): a parallel region waits for
 # its slowest thread, so on a loaded 2-core machine a descheduled thread stalls every kernel and
@@ -83,9 +82,6 @@ class Proc:
         try:
             self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
-            # a node prints every thread's stack on SIGUSR1 (dompi.node): say where it hung
-            self.popen.send_signal(signal.SIGUSR1)
-            time.sleep(1.0)
             self.popen.kill()
             self.popen.wait()
             print(f"{self.name} did not end on SIGTERM; its stderr:\n{self.stderr()[-6000:]}",

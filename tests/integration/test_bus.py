@@ -159,18 +159,3 @@ def test_free_ports_lie_outside_the_range_outgoing_connections_take_theirs():
     assert not [p for p in ports if lo <= p <= hi], ports
     assert len(set(ports)) == len(ports), "a process never gets one port twice"
 
-
-def test_sigusr1_prints_every_threads_stack_and_the_node_runs_on(spawn):
-    """What a node that will not end was doing: SIGUSR1 writes its threads' stacks to stderr
-    (the tests send it before they kill a node that ignored SIGTERM)."""
-    import signal
-
-    sub = spawn("sub")
-    assert sub.wait_for("alive"), sub.stderr()
-    sub.popen.send_signal(signal.SIGUSR1)
-    assert wait_until(lambda: "_dispatch_until_stopped" in sub.stderr()), sub.stderr()
-    assert "Thread 0x" in sub.stderr()
-    lines = len(sub.stdout().splitlines())
-    assert wait_until(lambda: len(sub.stdout().splitlines()) > lines + 2), "the node must run on"
-    assert sub.terminate_timed() < 2.0
-    assert sub.popen.returncode == 0
