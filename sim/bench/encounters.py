@@ -166,7 +166,7 @@ def run(args) -> int:
     planner = args.planner or default_planner()
     seed = SPLITS[args.split]
     workers = args.workers or min(os.cpu_count() or 1, 2)
-    ranges = getattr(args, "ranges", "") or ""
+    ranges = args.ranges
     if ranges and args.split != "dev":
         raise UserError("--ranges narrows the draw for a dev probe: it needs --split dev (the eval "
                         "split is families.yaml's own draw)")

@@ -158,4 +158,3 @@ def test_free_ports_lie_outside_the_range_outgoing_connections_take_theirs():
     ports = [free_port() for _ in range(50)]
     assert not [p for p in ports if lo <= p <= hi], ports
     assert len(set(ports)) == len(ports), "a process never gets one port twice"
-

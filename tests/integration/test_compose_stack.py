@@ -109,15 +109,17 @@ def _health_report(services) -> str:
     """Each service's health, and for one that is not healthy its last health probes and log
     lines: a red run on a slow host then says which service and why, not only that one was late."""
     lines = []
+    ids = _containers()
     for s in services:
-        state = _state(s)
+        cid = ids.get(s, "")
+        state = json.loads(_run("docker", "inspect", cid).stdout)[0]["State"] if cid else None
         status = _status(state)
         lines.append(f"{s}: {status}")
         if status in ("healthy", "absent"):
             continue
         for probe in (state.get("Health") or {}).get("Log", [])[-3:]:
             lines.append(f"  probe rc {probe.get('ExitCode')}: {probe.get('Output', '').strip()[-300:]}")
-        logs = _run("docker", "logs", "--tail", "15", _container(s), check=False)
+        logs = _run("docker", "logs", "--tail", "15", cid, check=False)
         lines += ["  | " + ln for ln in (logs.stdout + logs.stderr).splitlines()[-15:]]
     return "\n".join(lines)
 
