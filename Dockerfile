@@ -30,7 +30,7 @@ RUN python3 -m venv /opt/venv && \
 ENV PATH=/opt/venv/bin:$PATH PYTHONUNBUFFERED=1
 
 WORKDIR /opt/dompi
-COPY README.md ./                 # pyproject.toml is here already, from the venv layer
+COPY pyproject.toml README.md ./
 COPY dompi dompi
 COPY services services
 COPY sim sim
