@@ -325,6 +325,8 @@ safety:                           # the layer between the planner and CAN (dompi
     escape_horizon_s: 1.5         # walking into the robot even if it stops: moving away that
                                   # puts the contact off within this passes (else stop),
     escape_room_m: 0.05           # or that, kept up, leaves this much more room than standing
+    walking_speed_mps: 0.2        # someone faster who would walk into the robot standing still
+                                  # is not a wall to the present-motion stop: stopping is no refuge
 
 lidar:                            # the RPLIDAR A2 service (services/lidar)
   port: /dev/ttyUSB0              # any pyserial URL; env LIDAR_PORT overrides (a pty, socket://...)

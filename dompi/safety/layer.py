@@ -13,7 +13,7 @@ Actions, strongest last:
   largest speed along the same curvature whose field is clear (Nav2 ``approach``, sized from
   braking instead of a fixed time);
 - ``stop``: nothing along the requested motion is safe, or the robot's present motion cannot
-  stop before a return; where the requested speed alone, straight, is safe, that is sent
+  stop before a return (not one of someone walking in whom a stop would not keep off); where the requested speed alone, straight, is safe, that is sent
   instead (``approach``, "straight only"), so a robot that stopped facing a wall can back off;
   else where its turn alone, on the spot, is safe, that ("turn only"); the same where the arc
   is let through only at a crawl slower than ``moving_speed_mps`` (standing, to the robot);
@@ -204,11 +204,12 @@ class SafetyLayer:
         # the present motion first: a robot still fast towards a return must stop whatever it asks
         mv, mw = float(velocity[0]), float(velocity[1])
         if abs(mv) > p.moving_speed_mps or abs(mw) > 2 * p.moving_speed_mps:
-            t_now, i_now = fld.free_time(xs, ys, mv, mw, self.hl, self.hw, p.margin_m)
+            nxs, nys = self._without_walking_in(xs, ys, pose, now)
+            t_now, i_now = fld.free_time(nxs, nys, mv, mw, self.hl, self.hw, p.margin_m)
             if fld.largest_scale(t_now, lat, self._beta(mv, mw)) < 1.0:
                 return Decision(0.0, 0.0, "stop", f"present motion ({mv:.2f} m/s, {mw:.2f} rad/s) "
                                 f"cannot stop before a return", requested=req, free_time_s=t_now,
-                                trigger=self._point(xs, ys, i_now))
+                                trigger=self._point(nxs, nys, i_now))
         t_free, i_free = fld.free_time(xs, ys, v, w, self.hl, self.hw, p.margin_m)
         beta = self._beta(v, w)
         s = fld.largest_scale(t_free, lat, beta)
@@ -242,6 +243,47 @@ class SafetyLayer:
                 action, s = "stop", 0.0
         return Decision(v * s, w * s, action, reason, requested=req, free_time_s=t_free, trigger=trigger)
 
+    def _people_now(self, pose, now):
+        """The tracked people within 10 m, in the robot frame at ``pose`` and time ``now``: the
+        circles' centres, velocities, radii and growth (m/s); None when there are none to use."""
+        tp = self.p.tracks
+        if not tp.enabled or not len(self._tracks) or pose is None \
+                or now - self._tracks_stamp > tp.max_age_s:
+            return None
+        tr = self._tracks
+        dt = max(now - self._tracks_stamp, 0.0)
+        c, sn = math.cos(pose[2]), math.sin(pose[2])
+        wx, wy = tr[:, 0] + tr[:, 2] * dt - pose[0], tr[:, 1] + tr[:, 3] * dt - pose[1]
+        cx, cy = c * wx + sn * wy, -sn * wx + c * wy
+        cvx, cvy = c * tr[:, 2] + sn * tr[:, 3], -sn * tr[:, 2] + c * tr[:, 3]
+        near = np.hypot(cx, cy) < 10.0
+        if not near.any():
+            return None
+        return cx[near], cy[near], cvx[near], cvy[near], tr[near, 4], tr[near, 5]
+
+    def _without_walking_in(self, xs, ys, pose, now):
+        """The returns less those of a person walking (faster than ``tracks.walking_speed_mps``)
+        who would walk into the robot standing still within ``tracks.escape_horizon_s``. For
+        them stopping is no refuge, only a wait to be walked into: the present-motion check
+        leaves them to the check of the people, which judges their motion and lets an escape
+        through. Static returns, and people a stop keeps clear of, still stop the robot."""
+        people = self._people_now(pose, now)
+        if people is None or not len(xs):
+            return xs, ys
+        tp, lat = self.p.tracks, self.latency_s
+        cx, cy, cvx, cvy, cr, cg = people
+        drop = []
+        for j in np.flatnonzero(np.hypot(cvx, cvy) > tp.walking_speed_mps):
+            one = slice(j, j + 1)
+            if fld.first_contact(cx[one], cy[one], cvx[one], cvy[one], cr[one], cg[one], 0.0, 0.0,
+                                 0.0, lat, 1.0, self.hl, self.hw, 0.02, tp.escape_horizon_s) < math.inf:
+                drop.append(j)
+        if not drop:
+            return xs, ys
+        d = np.hypot(xs[:, None] - cx[None, drop], ys[:, None] - cy[None, drop])
+        keep = ~(d < cr[None, drop] + self.p.margin_m).any(axis=1)
+        return xs[keep], ys[keep]
+
     def _alone(self, xs, ys, v, w, lat, pose, now):
         """Where the requested arc is refused: how far its speed alone, straight (w = 0), or
         its turn alone, on the spot (v = 0), is safe (0: not at all). A robot that stopped
@@ -258,20 +300,12 @@ class SafetyLayer:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,
         and let them pass) when even an immediate stop would."""
         tp = self.p.tracks
-        if not tp.enabled or not len(self._tracks) or s_max <= 0.0 or pose is None \
-                or now - self._tracks_stamp > tp.max_age_s:
-            return s_max
-        tr = self._tracks
-        dt = max(now - self._tracks_stamp, 0.0)
-        c, sn = math.cos(pose[2]), math.sin(pose[2])
-        wx, wy = tr[:, 0] + tr[:, 2] * dt - pose[0], tr[:, 1] + tr[:, 3] * dt - pose[1]
-        cx, cy = c * wx + sn * wy, -sn * wx + c * wy
-        cvx, cvy = c * tr[:, 2] + sn * tr[:, 3], -sn * tr[:, 2] + c * tr[:, 3]
-        near = np.hypot(cx, cy) < 10.0
-        if not near.any():
+        people = self._people_now(pose, now) if s_max > 0.0 else None
+        if people is None:
             return s_max
         margin = self.p.margin_m * min(1.0, abs(v) / tp.margin_full_speed_mps)
-        args = (cx[near], cy[near], cvx[near], cvy[near], tr[near, 4] + margin, tr[near, 5])
+        cx, cy, cvx, cvy, cr, cg = people
+        args = (cx, cy, cvx, cvy, cr + margin, cg)
         lat, hl, hw, step = self.latency_s, self.hl, self.hw, 0.02
 
         def meets(scale):

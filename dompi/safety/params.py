@@ -41,6 +41,9 @@ class TrackSource:
     escape_horizon_s: float = param(1.5, gt=0.0)
     # ... or one that, kept up over that horizon, keeps this much more room than standing
     escape_room_m: float = param(0.05, ge=0.0)
+    # a person faster than this who would walk into the robot standing still within the escape
+    # horizon is judged by this check alone, not as a wall by the present-motion stop
+    walking_speed_mps: float = param(0.2, ge=0.0)
 
 
 @dataclass(frozen=True)

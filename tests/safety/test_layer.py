@@ -357,3 +357,28 @@ def test_someone_faster_from_behind_lets_a_turn_away_through_and_stops_a_turn_to
     still = fld.least_gap(*args, 0.8, 1.0, 0.0, 0.12, 3.0, 0.3, 0.25, 0.02, 1.5)
     kept = fld.least_gap(*args, 0.8, 1.0, 1.0, 0.12, 1 / 1.5, 0.3, 0.25, 0.02, 1.5)
     assert kept > still + 0.05
+
+
+def test_a_walker_who_would_walk_into_a_stopped_robot_is_no_wall_to_its_present_motion():
+    """Turning left at 0.6 m/s, 0.8 rad/s, the back right corner swings towards someone 0.5 m
+    behind and 0.55 m to the right. As a wall (no track, or a track of someone standing there,
+    or walking off), their returns stop the robot: its present motion cannot stop before them.
+    Walking in at 1.4 m/s, they would reach a stopped robot anyway: stopping is no refuge, so
+    the check of the people decides, and lets the robot drive straight on away from them."""
+    px, py = -0.5, -0.55
+    a = np.linspace(0.0, 2 * math.pi, 60)
+    scan = scan_of_points(px + 0.25 * np.cos(a), py + 0.25 * np.sin(a), fill=6.0)
+    results = {}
+    for name, tracks in (("none", []), ("in", [person(px, py, 1.4, 0.0)]),
+                         ("standing", [person(px, py, 0.0, 0.0)]), ("off", [person(px, py, -1.4, 0.0)])):
+        for t in tracks:
+            t.covariance = np.diag([1e-3] * 4)
+        lay = layer()
+        lay.on_scan(scan, (0, 0, 0))
+        lay.on_tracks(tracks, stamp=100.0)
+        results[name] = lay.limit(0.8, 0.8, now=100.0, pose=(0, 0, 0), velocity=(0.6, 0.8))
+    for name in ("none", "standing", "off"):
+        assert results[name].action == "stop" and "present motion" in results[name].reason, name
+    walked_in = results["in"]
+    assert walked_in.action == "approach" and walked_in.v > 0.5 and walked_in.w == 0.0
+    assert "straight only" in walked_in.reason
