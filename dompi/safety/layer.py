@@ -13,8 +13,9 @@ Actions, strongest last:
   largest speed along the same curvature whose field is clear (Nav2 ``approach``, sized from
   braking instead of a fixed time);
 - ``stop``: nothing along the requested motion is safe, or the robot's present motion cannot
-  stop before a return (not one of someone walking in whom a stop would not keep off); where the requested speed alone, straight, is safe, that is sent
-  instead (``approach``, "straight only"), so a robot that stopped facing a wall can back off;
+  stop before a return (not one of someone walking in whom a stop would not keep off); where
+  the requested speed alone, straight, is safe, that is sent instead (``approach``, "straight
+  only"), so a robot that stopped facing a wall can back off;
   else where its turn alone, on the spot, is safe, that ("turn only"); the same where the arc
   is let through only at a crawl slower than ``moving_speed_mps`` (standing, to the robot);
 - ``no_scan``: no valid scan within the timeout (stop, or creep if configured).
