@@ -62,9 +62,10 @@ def _container(service: str) -> str:
     return _containers().get(service, "")
 
 
-def _state(service: str) -> dict | None:
-    """docker's State of the service's container; None when it has none."""
-    cid = _container(service)
+def _state(service: str, ids: dict[str, str] | None = None) -> dict | None:
+    """docker's State of the service's container; None when it has none. `ids` (from
+    `_containers`) spares a `docker ps` per service when several are asked in turn."""
+    cid = (ids if ids is not None else _containers()).get(service, "")
     return json.loads(_run("docker", "inspect", cid).stdout)[0]["State"] if cid else None
 
 
@@ -112,7 +113,7 @@ def _health_report(services) -> str:
     ids = _containers()
     for s in services:
         cid = ids.get(s, "")
-        state = json.loads(_run("docker", "inspect", cid).stdout)[0]["State"] if cid else None
+        state = _state(s, ids)
         status = _status(state)
         lines.append(f"{s}: {status}")
         if status in ("healthy", "absent"):
@@ -124,23 +125,28 @@ def _health_report(services) -> str:
     return "\n".join(lines)
 
 
-def _dangling_images() -> list[str]:
-    ls = _run("docker", "image", "ls", "--filter", "dangling=true", "--format", "{{.ID}}", check=False)
-    return ls.stdout.split() if ls.returncode == 0 else []
+def _dangling_images(since: float) -> list[str]:
+    """The untagged images created at or after `since` (epoch seconds): judged by creation time,
+    not by a list taken before the build, because dockerd may not run yet when the build starts
+    (compose-up starts it) and an earlier run on the same host may have left one of its own."""
+    ids = _run("docker", "image", "ls", "-q", "--filter", "dangling=true").stdout.split()
+    if not ids:
+        return []
+    out = _run("docker", "image", "inspect", "--format", "{{.Id}} {{.Created}}", *ids).stdout
+    return [i for i, _, created in (ln.partition(" ") for ln in out.splitlines()) if _rfc3339(created) >= since]
 
 
 @pytest.fixture(scope="module")
 def built():
     _need_root()
-    # the image this build replaces (a code change since) is left untagged, and that is all
-    dangling_before = set(_dangling_images()) | set(_run("docker", "image", "ls", "-q", "dompi:latest",
-                                                          check=False).stdout.split())
+    # the image this build replaces (a code change since) is left untagged, but it is older
+    started = time.time()
     t0 = time.monotonic()
     _run("bash", "scripts/compose-up", "--build-only", timeout=2400)
     print(f"compose-up --build-only: {time.monotonic() - t0:.0f} s")
     # one image and no staged copy of the venv beside it: a build stage of its own left a 2.5 GB
     # untagged image, and the build then needed 6.8 GB of disk at its peak
-    assert not set(_dangling_images()) - dangling_before, _run("docker", "image", "ls").stdout
+    assert not _dangling_images(since=started), _run("docker", "image", "ls").stdout
     t1 = time.monotonic()
     _run("bash", "scripts/compose-up", "--build-only", timeout=600)      # cached: seconds
     print(f"again, nothing changed: {time.monotonic() - t1:.0f} s")
