@@ -202,10 +202,11 @@ class SafetyLayer:
             return Decision(0.0, 0.0, "clear", requested=req)
         xs, ys = self.points(pose)
         lat = self.latency_s
+        people = self._people_now(pose, now)    # once per check: every test below reads them
         # the present motion first: a robot still fast towards a return must stop whatever it asks
         mv, mw = float(velocity[0]), float(velocity[1])
         if abs(mv) > p.moving_speed_mps or abs(mw) > 2 * p.moving_speed_mps:
-            nxs, nys = self._without_walking_in(xs, ys, pose, now)
+            nxs, nys = self._without_walking_in(xs, ys, people)
             t_now, i_now = fld.free_time(nxs, nys, mv, mw, self.hl, self.hw, p.margin_m)
             if fld.largest_scale(t_now, lat, self._beta(mv, mw)) < 1.0:
                 return Decision(0.0, 0.0, "stop", f"present motion ({mv:.2f} m/s, {mw:.2f} rad/s) "
@@ -218,7 +219,7 @@ class SafetyLayer:
         if s < 1.0:
             action, trigger = "approach", self._point(xs, ys, i_free)
             reason = f"return {self._dist(trigger):.2f} m away in the protective field"
-        s_people = self._people_scale(v, w, s, beta, pose, now)
+        s_people = self._people_scale(v, w, s, beta, people)
         if s_people < s:
             s, action, reason, trigger = s_people, "approach", "a tracked person in the protective field", None
         if p.warning.enabled and t_free < p.warning.time_s and s * abs(v) > p.warning.speed_mps:
@@ -232,11 +233,11 @@ class SafetyLayer:
         crawl = s * abs(v) < p.moving_speed_mps and s * abs(w) < 2 * p.moving_speed_mps
         if action == "approach" and (s <= 1e-3 or crawl):
             both = abs(v) >= fld.STILL and abs(w) >= fld.STILL
-            line = self._alone(xs, ys, v, 0.0, lat, pose, now) if both else 0.0
+            line = self._alone(xs, ys, v, 0.0, lat, people) if both else 0.0
             if line > max(s, 1e-3):
                 return Decision(v * line, 0.0, "approach", f"{reason}; straight only",
                                 requested=req, free_time_s=t_free, trigger=trigger)
-            turn = self._alone(xs, ys, 0.0, w, lat, pose, now) if both else 0.0
+            turn = self._alone(xs, ys, 0.0, w, lat, people) if both else 0.0
             if turn > max(s, 1e-3):
                 return Decision(0.0, w * turn, "approach", f"{reason}; turn only",
                                 requested=req, free_time_s=t_free, trigger=trigger)
@@ -262,13 +263,12 @@ class SafetyLayer:
             return None
         return cx[near], cy[near], cvx[near], cvy[near], tr[near, 4], tr[near, 5]
 
-    def _without_walking_in(self, xs, ys, pose, now):
+    def _without_walking_in(self, xs, ys, people):
         """The returns less those of a person walking (faster than ``tracks.walking_speed_mps``)
         who would walk into the robot standing still within ``tracks.escape_horizon_s``. For
         them stopping is no refuge, only a wait to be walked into: the present-motion check
         leaves them to the check of the people, which judges their motion and lets an escape
         through. Static returns, and people a stop keeps clear of, still stop the robot."""
-        people = self._people_now(pose, now)
         if people is None or not len(xs):
             return xs, ys
         tp, lat = self.p.tracks, self.latency_s
@@ -285,7 +285,7 @@ class SafetyLayer:
         keep = ~(d < cr[None, drop] + self.p.margin_m).any(axis=1)
         return xs[keep], ys[keep]
 
-    def _alone(self, xs, ys, v, w, lat, pose, now):
+    def _alone(self, xs, ys, v, w, lat, people):
         """Where the requested arc is refused: how far its speed alone, straight (w = 0), or
         its turn alone, on the spot (v = 0), is safe (0: not at all). A robot that stopped
         facing a wall and asks to back off turning, which swings a corner at it, may still
@@ -295,14 +295,13 @@ class SafetyLayer:
         t_free, _ = fld.free_time(xs, ys, v, w, self.hl, self.hw, self.p.margin_m)
         beta = self._beta(v, w)
         scale = fld.largest_scale(t_free, lat, beta)
-        return self._people_scale(v, w, scale, beta, pose, now) if scale > 1e-3 else 0.0
+        return self._people_scale(v, w, scale, beta, people) if scale > 1e-3 else 0.0
 
-    def _people_scale(self, v, w, s_max, beta, pose, now) -> float:
+    def _people_scale(self, v, w, s_max, beta, people) -> float:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,
         and let them pass) when even an immediate stop would."""
         tp = self.p.tracks
-        people = self._people_now(pose, now) if s_max > 0.0 else None
-        if people is None:
+        if people is None or s_max <= 0.0:
             return s_max
         margin = self.p.margin_m * min(1.0, abs(v) / tp.margin_full_speed_mps)
         cx, cy, cvx, cvy, cr, cg = people
