@@ -59,28 +59,26 @@ def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
 
 
 @njit(cache=True)
-def _lower(pts, c, n, px, py, need, worst):
-    """Lower candidate ``c``'s ``worst`` to the room at its point ``n`` to a body at (px, py)."""
-    d = math.hypot(pts[c, n, 0] - px, pts[c, n, 1] - py) - need
-    if d < worst[c]:
-        worst[c] = d
-
-
-@njit(cache=True)
 def _room_along_walks(pts, tau, walks, worst):
     """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
     then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
     second after it; room is the distance at each point (C×N) and time of ``tau`` (C×N×J)
-    less need."""
+    less need. The nearest is found by squared distance and only its length taken, once per
+    candidate: a hypot at each of the C×N×J points was most of the lane's time."""
     for f in range(walks.shape[0]):
         x, y, bvx, bvy, avx, avy, start, need = walks[f]
         for c in range(pts.shape[0]):
+            best, bx, by = np.inf, 0.0, 0.0
             for n in range(pts.shape[1]):
+                qx, qy = pts[c, n, 0], pts[c, n, 1]
                 for j in range(tau.shape[2]):
                     first = min(tau[c, n, j], start)
                     then = max(tau[c, n, j] - start, 0.0)
-                    _lower(pts, c, n, x + bvx * first + avx * then, y + bvy * first + avy * then,
-                           need, worst)
+                    dx = qx - (x + bvx * first + avx * then)
+                    dy = qy - (y + bvy * first + avy * then)
+                    if dx * dx + dy * dy < best:
+                        best, bx, by = dx * dx + dy * dy, dx, dy
+            _lower(worst, c, best, bx, by, need)
 
 
 @njit(cache=True)
@@ -88,9 +86,24 @@ def _room_along_paths(pts, px, py, need, worst):
     """The same for walks given as positions (W×C×N×J each) with their needs (W)."""
     for f in range(px.shape[0]):
         for c in range(pts.shape[0]):
+            best, bx, by = np.inf, 0.0, 0.0
             for n in range(pts.shape[1]):
+                qx, qy = pts[c, n, 0], pts[c, n, 1]
                 for j in range(px.shape[3]):
-                    _lower(pts, c, n, px[f, c, n, j], py[f, c, n, j], need[f], worst)
+                    dx, dy = qx - px[f, c, n, j], qy - py[f, c, n, j]
+                    if dx * dx + dy * dy < best:
+                        best, bx, by = dx * dx + dy * dy, dx, dy
+            _lower(worst, c, best, bx, by, need[f])
+
+
+@njit(cache=True)
+def _lower(worst, c, best, bx, by, need):
+    """Lower candidate ``c``'s ``worst`` to the room at its nearest point (squared distance
+    ``best``, offset (bx, by)) to a body that needs ``need``; nothing when it had no points."""
+    if best < np.inf:
+        d = math.hypot(bx, by) - need
+        if d < worst[c]:
+            worst[c] = d
 
 
 def _arc_length(pts: np.ndarray) -> np.ndarray:

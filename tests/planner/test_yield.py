@@ -334,3 +334,32 @@ def test_a_walker_coming_down_a_corridor_is_made_room_for_at_speed():
     la = lane()
     la.shift(path, (0.0, 0.0), ahead, distance, origin, res)
     assert la.last_margin.max() < 0.0 and la.pace is not None and la.pace < 0.8
+
+
+def test_the_lane_room_to_a_walk_is_the_least_distance_at_every_point_and_time_less_the_need():
+    """The lane's kernels keep only the nearest point's length: it must still be the least
+    room over every point and time, a walk that changes velocity at its ``from`` included."""
+    from services.planner.lane import _room_along_paths, _room_along_walks
+
+    rng = np.random.default_rng(11)
+    C, N, J = 7, 30, 5
+    pts = rng.uniform(-3.0, 3.0, (C, N, 2))
+    tau = rng.uniform(0.0, 6.0, (C, N, J))
+    walks = np.column_stack([rng.uniform(-3, 3, (4, 2)), rng.uniform(-1.5, 1.5, (4, 4)),
+                             [0.0, 1.0, 2.5, 9.0], rng.uniform(0.4, 1.0, 4)])
+    worst = np.full(C, np.inf)
+    _room_along_walks(pts, tau, walks, worst)
+    want = np.full(C, np.inf)
+    for x, y, bvx, bvy, avx, avy, start, need in walks:
+        first, then = np.minimum(tau, start), np.maximum(tau - start, 0.0)
+        px, py = x + bvx * first + avx * then, y + bvy * first + avy * then
+        room = np.hypot(pts[..., 0, None] - px, pts[..., 1, None] - py) - need
+        want = np.minimum(want, room.reshape(C, -1).min(axis=1))
+    np.testing.assert_allclose(worst, want, rtol=0, atol=1e-12)
+
+    px, py = rng.uniform(-3, 3, (2, 3, C, N, J))
+    need = np.array([0.5, 0.7, 0.9])
+    worst = np.full(C, 0.2)                 # a room already lower stays
+    _room_along_paths(pts, px, py, need, worst)
+    room = np.hypot(pts[None, ..., 0, None] - px, pts[None, ..., 1, None] - py) - need[:, None, None, None]
+    np.testing.assert_allclose(worst, np.minimum(0.2, room.reshape(3, C, -1).min(axis=(0, 2))), rtol=0, atol=1e-12)
