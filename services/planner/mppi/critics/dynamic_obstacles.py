@@ -145,6 +145,12 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
             for m in range(M):
                 ox, oy = centres[m, t, 0], centres[m, t, 1]
                 dx, dy = ox - x, oy - y
+                if speed_scaled:
+                    # no zone grows past max_growth: someone beyond that reach is skipped
+                    # before the square root that sizes their zone (most are, most steps)
+                    far = grow[m, 0] + max_growth + circ + band_t
+                    if abs(dx) > far or abs(dy) > far:
+                        continue
                 lx = c * dx + sn * dy
                 R = radii[m, t]
                 if speed_scaled:
