@@ -76,8 +76,9 @@ def _room_along_walks(pts, tau, walks, worst):
                     then = max(tau[c, n, j] - start, 0.0)
                     dx = qx - (x + bvx * first + avx * then)
                     dy = qy - (y + bvy * first + avy * then)
-                    if dx * dx + dy * dy < best:
-                        best, bx, by = dx * dx + dy * dy, dx, dy
+                    d2 = dx * dx + dy * dy
+                    if d2 < best:
+                        best, bx, by = d2, dx, dy
             _lower(worst, c, best, bx, by, need)
 
 
@@ -91,8 +92,9 @@ def _room_along_paths(pts, px, py, need, worst):
                 qx, qy = pts[c, n, 0], pts[c, n, 1]
                 for j in range(px.shape[3]):
                     dx, dy = qx - px[f, c, n, j], qy - py[f, c, n, j]
-                    if dx * dx + dy * dy < best:
-                        best, bx, by = dx * dx + dy * dy, dx, dy
+                    d2 = dx * dx + dy * dy
+                    if d2 < best:
+                        best, bx, by = d2, dx, dy
             _lower(worst, c, best, bx, by, need[f])
 
 
