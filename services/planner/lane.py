@@ -31,7 +31,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.ndimage import binary_opening
 
 NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into it
 WALK_ON_STARTS_S = (0.0, 1.0, 2.0, 3.0, 4.0)   # when someone standing may walk on (resume.py)
@@ -108,10 +107,91 @@ def _lower(worst, c, best, bx, by, need):
             worst[c] = d
 
 
-def _arc_length(pts: np.ndarray) -> np.ndarray:
-    """Per candidate (C×N×2), the distance along it to each point: a steep ramp is longer."""
-    d = np.hypot(np.diff(pts[..., 0], axis=1), np.diff(pts[..., 1], axis=1))
-    return np.concatenate([np.zeros((len(pts), 1)), np.cumsum(d, axis=1)], axis=1)
+@njit(cache=True)
+def _times(pts, speed, offsets):
+    """When the robot, driving each candidate (C×N×2) at ``speed`` from its start, passes each
+    point, give or take each of ``offsets`` (C×N×J, never before now): the distance along the
+    candidate (a steep ramp is longer) over the speed, summed point by point."""
+    C, N, J = pts.shape[0], pts.shape[1], offsets.shape[0]
+    tau = np.empty((C, N, J))
+    for c in range(C):
+        s = 0.0
+        for n in range(N):
+            if n > 0:
+                s += math.hypot(pts[c, n, 0] - pts[c, n - 1, 0], pts[c, n, 1] - pts[c, n - 1, 1])
+            t = s / speed
+            for j in range(J):
+                tau[c, n, j] = max(t + offsets[j], 0.0)
+    return tau
+
+
+@njit(cache=True)
+def _map_room(pts, distance, ox, oy, resolution, need):
+    """The distance field at each point (C×N×2, the cell it falls in; infinite off the map)
+    less ``need``, in the field's precision."""
+    n_r, n_c = distance.shape
+    out = np.empty(pts.shape[:2], dtype=distance.dtype)
+    for i in range(pts.shape[0]):
+        for j in range(pts.shape[1]):
+            c = np.int64((pts[i, j, 0] - ox) / resolution)
+            r = np.int64((pts[i, j, 1] - oy) / resolution)
+            out[i, j] = distance[r, c] - need if 0 <= r < n_r and 0 <= c < n_c else np.inf
+    return out
+
+
+@njit(cache=True)
+def _passage(wall, run, zero):
+    """Per offset and path point (C×N), inside the passage of offset ``zero``: walls are the
+    runs of ``wall`` at least ``run`` points long along the path (a morphological opening);
+    going out from ``zero`` either way, a free stretch, then a wall: what lies beyond is
+    another passage."""
+    C, N = wall.shape
+    solid = np.zeros_like(wall)
+    for c in range(C):
+        n = 0
+        while n < N:
+            end = n
+            while end < N and wall[c, end]:
+                end += 1
+            if end - n >= run:
+                solid[c, n:end] = True
+            n = end + 1
+    out = np.zeros_like(wall)
+    for n in range(N):
+        for step in (1, -1):
+            seen, ended = False, False
+            c = zero
+            while 0 <= c < C:
+                free = not solid[c, n]
+                seen = seen or free
+                ended = ended or (seen and not free)
+                if free and not ended:
+                    out[c, n] = True
+                c += step
+    return out
+
+
+@njit(cache=True)
+def _ramps(offsets, e0, s, slope, xy, normal, corridor):
+    """Each offset (C, sorted) ramped in from the robot's ``e0`` at ``slope`` along the path
+    (points ``xy``, arc length ``s``, normals): the ramps' lengths (C), the points (C×N×2), and
+    whether every point stays inside the ``corridor`` (C×N, judged at the nearest offset)."""
+    C, N = offsets.shape[0], s.shape[0]
+    ramp = np.empty(C)
+    pts = np.empty((C, N, 2))
+    inside = np.ones(C, dtype=np.bool_)
+    for c in range(C):
+        o = offsets[c]
+        ramp[c] = max(abs(o - e0) / slope, 0.5)
+        for n in range(N):
+            lateral = o + (e0 - o) * min(max(1.0 - s[n] / ramp[c], 0.0), 1.0)
+            pts[c, n, 0] = xy[n, 0] + lateral * normal[n, 0]
+            pts[c, n, 1] = xy[n, 1] + lateral * normal[n, 1]
+            i = min(max(np.searchsorted(offsets, lateral), 1), C - 1)
+            nearest = i - 1 if lateral - offsets[i - 1] < offsets[i] - lateral else i
+            if not corridor[nearest, n]:
+                inside[c] = False
+    return ramp, pts, inside
 
 
 class LaneShift:
@@ -121,7 +201,9 @@ class LaneShift:
         self.offset = 0.0
         self.pace = None          # the top speed this cycle (m/s), None for no cap
         self.last_margin = None   # per candidate tried (steep ones after), the room (m): for tests
+        self._offsets = np.linspace(-params.time_window_s, params.time_window_s, 5)   # s, about each pass
         self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
+        self._followed = {}
         # fine near the path (passing someone standing in a passage), twice as coarse further
         # out (round the end of a group)
         fine = min(params.fine_within_m, params.max_offset_m)
@@ -152,6 +234,7 @@ class LaneShift:
         h = ahead[:, 2].astype(np.float64)
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         self._route = (xy, s, normal, np.column_stack([np.cos(h), np.sin(h)]))
+        self._followed = {}           # per track this cycle: where on the path (_follow)
         along = self._route[3][0]     # the path's direction here, not the ramp's
         within = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         crossing = [t for t in within if self._crossing(t, xy, h)]
@@ -227,17 +310,10 @@ class LaneShift:
         """Every candidate offset ramped in from the robot's (``e0``) at ``slope``: the ramps'
         lengths (C), the points (C×N×2), and the room each leaves to the map (less a metre
         where it leaves the ``corridor``)."""
-        o = self.candidates[:, None]
-        ramp = np.maximum(np.abs(o - e0) / slope, 0.5)
-        lateral = o + (e0 - o) * np.clip(1.0 - s[None] / ramp, 0.0, 1.0)               # C×N
-        pts = xy[None] + lateral[..., None] * normal[None]                                # C×N×2
+        ramp, pts, inside = _ramps(self.candidates, float(e0), s, float(slope), xy, normal, corridor)
         static = self._static_room(pts, distance, origin, resolution).min(axis=1)
-        grid = self.candidates
-        i = np.clip(np.searchsorted(grid, lateral), 1, len(grid) - 1)
-        nearest = np.where(lateral - grid[i - 1] < grid[i] - lateral, i - 1, i)
-        inside = corridor[nearest, np.arange(lateral.shape[1])[None]].all(axis=1)
         static = np.where(inside, static, np.minimum(static, -1.0))
-        return ramp[:, 0], pts, static
+        return ramp, pts, static
 
     def _room_to_people(self, pts, near, walking_on, speed):
         """Per candidate (C×N×2), the room it leaves to people when the robot drives it at
@@ -258,15 +334,11 @@ class LaneShift:
         return abs(-s * tr.vx + c * tr.vy) > abs(c * tr.vx + s * tr.vy)
 
     def _static_room(self, pts, distance, origin, resolution) -> np.ndarray:
-        """At each point (…×2): the room to the map minus what the body and the margin need."""
+        """At each point (C×N×2): the room to the map minus what the body and the margin need."""
         if distance is None or origin is None:
             return np.full(pts.shape[:-1], np.inf)
-        n_r, n_c = distance.shape
-        c = ((pts[..., 0] - origin[0]) / resolution).astype(np.int64)
-        r = ((pts[..., 1] - origin[1]) / resolution).astype(np.int64)
-        inside = (r >= 0) & (r < n_r) & (c >= 0) & (c < n_c)
-        d = np.where(inside, distance[np.clip(r, 0, n_r - 1), np.clip(c, 0, n_c - 1)], np.inf)
-        return d - (self.half_width + self.p.static_clearance_m)
+        return _map_room(pts, distance, float(origin[0]), float(origin[1]), float(resolution),
+                         distance.dtype.type(self.half_width + self.p.static_clearance_m))
 
     def _corridor(self, xy, normal, distance, origin, resolution) -> np.ndarray:
         """Per offset of the candidates' grid and path point (C×N): inside the passage the path
@@ -280,15 +352,7 @@ class LaneShift:
                                  distance, origin, resolution) + need < 0.0
         spacing = float(np.hypot(*(xy[1] - xy[0]))) if len(xy) > 1 else 1.0
         run = max(int(round(WALL_M / max(spacing, 1e-6))), 1)
-        room = ~binary_opening(wall, structure=np.ones((1, run), bool)) if run < wall.shape[1] else ~wall
-        zero = len(self.candidates) // 2
-        out = np.zeros_like(room)
-        for sl in (slice(zero, None), slice(zero, None, -1)):   # outwards from the path, either way
-            side = room[sl]
-            # a free stretch, then structure: what lies beyond it is another passage
-            ended = np.logical_or.accumulate(np.logical_or.accumulate(side, axis=0) & ~side, axis=0)
-            out[sl] |= side & ~ended
-        return out
+        return _passage(wall, run if run < wall.shape[1] else 1, len(self.candidates) // 2)
 
     def _pace(self, pts, tracks, x, y, along: np.ndarray, turns: bool = True,
               crossers=()) -> float | None:
@@ -321,9 +385,7 @@ class LaneShift:
         (the path's direction), someone walking towards the robot may also turn towards the
         path by each of ``turn_deg``, now or at each of ``turn_starts_s``."""
         p = self.p
-        t_at = _arc_length(pts) / (speed or p.plan_speed_mps)                      # C×N
-        offsets = np.linspace(-p.time_window_s, p.time_window_s, 5)
-        tau = np.maximum(t_at[..., None] + offsets, 0.0)                          # C×N×J
+        tau = _times(pts, float(speed or p.plan_speed_mps), self._offsets)           # C×N×J
         rows, paths, path_need = [], [], []
         for tr in tracks:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps
@@ -353,6 +415,23 @@ class LaneShift:
         if self._route is None:
             return []
         xy, s, normal, tangent = self._route
+        key = id(tr)
+        if key not in self._followed:    # where they are on the path: the same all cycle
+            self._followed[key] = self._on_path(tr)
+        if self._followed[key] is None:
+            return []
+        start, lateral, speed = self._followed[key]
+        at = start - speed * tau                               # N×J, arc length
+        on = np.maximum(at, 0.0)
+        past = np.minimum(at, 0.0)           # past the robot: on along the first leg, backwards
+        px = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tangent[0, 0]
+        py = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * tangent[0, 1]
+        return [(px, py)]
+
+    def _on_path(self, tr) -> tuple[float, float, float] | None:
+        """For :meth:`_follow`: how far along the path someone walking down it is, how far
+        to its side, and how fast; None for anyone else."""
+        xy, s, normal, tangent = self._route
         i = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
         rel = np.array([tr.x, tr.y]) - xy[i]
         lateral = float(rel @ normal[i])
@@ -360,13 +439,8 @@ class LaneShift:
         towards = -(tr.vx * tangent[i, 0] + tr.vy * tangent[i, 1])
         if s[i] <= 0.0 or abs(lateral) > self.p.follow_lateral_m \
                 or towards < speed * math.cos(math.radians(self.p.follow_deg)):
-            return []
-        at = s[i] + float(rel @ tangent[i]) - speed * tau          # N×J, arc length
-        on = np.maximum(at, 0.0)
-        past = np.minimum(at, 0.0)           # past the robot: on along the first leg, backwards
-        px = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tangent[0, 0]
-        py = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * tangent[0, 1]
-        return [(px, py)]
+            return None
+        return s[i] + float(rel @ tangent[i]), lateral, speed
 
     def _turns(self, tr, origin, along) -> list[tuple[float, float]]:
         """The velocities of someone ahead walking towards the robot (within 45° of head-on)

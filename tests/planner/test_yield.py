@@ -363,3 +363,40 @@ def test_the_lane_room_to_a_walk_is_the_least_distance_at_every_point_and_time_l
     _room_along_paths(pts, px, py, need, worst)
     room = np.hypot(pts[None, ..., 0, None] - px, pts[None, ..., 1, None] - py) - need[:, None, None, None]
     np.testing.assert_allclose(worst, np.minimum(0.2, room.reshape(3, C, -1).min(axis=(0, 2))), rtol=0, atol=1e-12)
+
+
+def test_the_lane_times_are_the_arc_length_over_the_speed_give_or_take_the_window():
+    from services.planner.lane import _times
+
+    rng = np.random.default_rng(5)
+    pts = np.cumsum(rng.uniform(0.0, 0.1, (4, 25, 2)), axis=1)
+    offsets = np.linspace(-1.0, 1.0, 5)
+    arc = np.concatenate([np.zeros((4, 1)), np.cumsum(np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1)), 1)], 1)
+    want = np.maximum(arc[..., None] / 0.6 + offsets, 0.0)
+    np.testing.assert_allclose(_times(pts, 0.6, offsets), want, rtol=0, atol=1e-12)
+
+
+def test_the_lane_passage_is_the_wall_runs_opened_then_the_free_stretch_round_the_path():
+    """Walls are the runs of at least ``run`` points along the path (scipy's binary opening);
+    the passage, from the path's offset out each way: past any wall on the path itself (a box it
+    runs through), the free stretch up to the next wall."""
+    from scipy.ndimage import binary_opening
+
+    from services.planner.lane import _passage
+
+    rng = np.random.default_rng(6)
+    for _ in range(200):
+        C, N, run = int(rng.integers(3, 15)), int(rng.integers(5, 60)), int(rng.integers(1, 12))
+        wall = rng.random((C, N)) < rng.uniform(0.2, 0.95)
+        zero = C // 2
+        solid = binary_opening(wall, structure=np.ones((1, run), bool)) if run < N else wall
+        want = np.zeros_like(wall)
+        for n in range(N):
+            for rows in (range(zero, C), range(zero, -1, -1)):
+                started = False
+                for c in rows:
+                    if not solid[c, n]:
+                        started = want[c, n] = True
+                    elif started:
+                        break
+        np.testing.assert_array_equal(_passage(wall, run if run < N else 1, zero), want)
