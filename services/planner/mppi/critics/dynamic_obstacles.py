@@ -85,12 +85,22 @@ def growth(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, 
     position variance, velocity variance) and the prediction time of each step (T)."""
     chosen = _chosen(tracks, robot_xy, params)
     out = np.zeros((len(chosen), 3), dtype=np.float64)
-    for i, tr in enumerate(chosen):
-        cov = np.asarray(tr.covariance)
-        standing = math.hypot(tr.vx, tr.vy) < params.standing_speed_mps
-        out[i] = (tr.radius + (params.standing_padding_m if standing else params.padding_m),
-                  0.5 * (cov[0, 0] + cov[1, 1]), 0.0 if standing else 0.5 * (cov[2, 2] + cov[3, 3]))
+    if chosen:
+        r, vx, vy, cov = _columns(chosen)
+        standing = np.hypot(vx, vy) < params.standing_speed_mps
+        out[:, 0] = r + np.where(standing, params.standing_padding_m, params.padding_m)
+        out[:, 1] = 0.5 * (cov[:, 0, 0] + cov[:, 1, 1])
+        out[:, 2] = np.where(standing, 0.0, 0.5 * (cov[:, 2, 2] + cov[:, 3, 3]))
     return out, lead_s + dt * np.arange(1, steps + 1)
+
+
+def _columns(chosen: list[Track]) -> tuple:
+    """The tracks' radii, velocities and covariances (M×4×4) as arrays."""
+    r = np.array([t.radius for t in chosen], dtype=np.float64)
+    vx = np.array([t.vx for t in chosen], dtype=np.float64)
+    vy = np.array([t.vy for t in chosen], dtype=np.float64)
+    cov = np.array([np.asarray(t.covariance) for t in chosen])
+    return r, vx, vy, cov
 
 
 def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, params) -> tuple:
@@ -104,18 +114,21 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
     centres = np.zeros((M, steps, 2), dtype=np.float32)
     radii = np.zeros((M, steps), dtype=np.float32)
     tau = lead_s + dt * np.arange(1, steps + 1)
-    for i, tr in enumerate(chosen):
-        centres[i, :, 0] = tr.x + tr.vx * tau
-        centres[i, :, 1] = tr.y + tr.vy * tau
-        r = tr.radius + params.padding_m
-        if params.covariance_growth:
-            cov = np.asarray(tr.covariance)
-            pos_var = 0.5 * (cov[0, 0] + cov[1, 1])
-            vel_var = 0.5 * (cov[2, 2] + cov[3, 3])
-            sigma = np.sqrt(np.maximum(pos_var + vel_var * tau**2, 0.0))
-            radii[i] = r + np.minimum(params.covariance_sigmas * sigma, params.max_growth_m)
-        else:
-            radii[i] = r
+    if not chosen:
+        return centres, radii
+    radius, vx, vy, cov = _columns(chosen)
+    x = np.array([t.x for t in chosen], dtype=np.float64)[:, None]
+    y = np.array([t.y for t in chosen], dtype=np.float64)[:, None]
+    centres[:, :, 0] = x + vx[:, None] * tau
+    centres[:, :, 1] = y + vy[:, None] * tau
+    r = (radius + params.padding_m)[:, None]
+    if params.covariance_growth:
+        pos_var = 0.5 * (cov[:, 0, 0] + cov[:, 1, 1])[:, None]
+        vel_var = 0.5 * (cov[:, 2, 2] + cov[:, 3, 3])[:, None]
+        sigma = np.sqrt(np.maximum(pos_var + vel_var * tau**2, 0.0))
+        radii[:] = r + np.minimum(params.covariance_sigmas * sigma, params.max_growth_m)
+    else:
+        radii[:] = r
     return centres, radii
 
 
