@@ -365,6 +365,78 @@ def test_the_lane_room_to_a_walk_is_the_least_distance_at_every_point_and_time_l
     np.testing.assert_allclose(worst, np.minimum(0.2, room.reshape(3, C, -1).min(axis=(0, 2))), rtol=0, atol=1e-12)
 
 
+def _costs_by_definition(traj, headings, controls, centres, radii, grow, taus, hl, hw, p, collision):
+    """The dynamic critic's cost written out step by step for every person, with no test that
+    skips anyone: what the kernel's shortcuts must leave as it is."""
+    K, T = traj.shape[:2]
+    circ = math.hypot(hl, hw)
+    out = np.zeros(K)
+    for k in range(K):
+        s, contact, deepest = 0.0, False, 0.0
+        for t in range(T):
+            x, y = traj[k, t, :2]
+            c, sn = headings[k, t]
+            v = float(controls[k, t, 0])
+            scale = max(p.band_min_fraction, min(1.0, abs(v) / p.band_full_speed_mps))
+            band = p.safety_band_m * scale
+            hit, soft = -1, 0.0
+            for m in range(len(centres)):
+                dx, dy = centres[m, t, 0] - x, centres[m, t, 1] - y
+                lx, ly = c * dx + sn * dy, -sn * dx + c * dy
+                tau_e = min(taus[t], p.reaction_s + (abs(v) if v * lx > 0.0 else 0.0) / p.stop_decel_mps2)
+                R = grow[m, 0] + min(p.covariance_sigmas * math.sqrt(grow[m, 1] + grow[m, 2] * tau_e ** 2),
+                                     p.max_growth_m)
+                qx, qy = abs(lx) - hl, abs(ly) - hw
+                gap = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0) - R
+                if gap < 0.0:
+                    deepest = max(deepest, -gap)
+                    hit = m if hit < 0 else hit
+                if gap < band:
+                    soft = max(soft, (band - gap) / band)
+            if hit >= 0:
+                if not contact:
+                    contact = True
+                    dx, dy = centres[hit, t, 0] - x, centres[hit, t, 1] - y
+                    closing = max(v * (c * dx + sn * dy) / max(math.hypot(dx, dy), 1e-6), 0.0)
+                    s += collision * ((T - t) + p.contact_speed_steps * closing)
+            elif not contact:
+                s += p.soft_weight * scale * scale * soft / T
+        out[k] = s + collision * p.depth_steps * deepest / 0.1
+    return out
+
+
+def test_the_dynamic_critic_skips_only_people_whose_zone_and_band_it_does_not_reach():
+    """People all round the samples, many in the box round their reach but beyond its circle
+    or a corner's band: every sample's cost is the one written out person by person."""
+    p = DynamicObstaclesParams(**{**params().dynamic_obstacles.__dict__, "safety_band_m": 1.0, "covariance_growth": True,
+                                  "collision_until_end": True, "contact_speed_steps": 20.0,
+                                  "depth_steps": 10.0, "speed_scaled": True})
+    rng = np.random.default_rng(4)
+    K, T, M = 60, 40, 6
+    v = rng.uniform(-0.3, 1.0, (K, 1)) * np.ones((1, T))
+    w = rng.uniform(-1.0, 1.0, (K, 1))
+    yaw = np.cumsum(w * np.ones((1, T)) * DT, axis=1)
+    traj = np.stack([np.cumsum(v * np.cos(yaw) * DT, 1), np.cumsum(v * np.sin(yaw) * DT, 1), yaw], -1)
+    controls = np.stack([v, w * np.ones((1, T))], -1)
+    at, bearing = rng.uniform(1.2, 3.5, M), rng.uniform(-math.pi, math.pi, M)   # round the robot
+    tracks = [Track(id=i, x=float(at[i] * math.cos(bearing[i])), y=float(at[i] * math.sin(bearing[i])),
+                    vx=float(-0.5 * math.cos(bearing[i]) + rng.uniform(-0.6, 0.6)),
+                    vy=float(-0.5 * math.sin(bearing[i]) + rng.uniform(-0.6, 0.6)) * (i % 3 > 0),
+                    radius=0.3, covariance=np.diag(rng.uniform(0.0005, 0.01, 4)), confirmed=True)
+              for i in range(M)]
+    centres, radii = predict(tracks, (0.0, 0.0), 0.02, T, DT, p)
+    grow, tau = growth(tracks, (0.0, 0.0), 0.02, T, DT, p)
+    data = critic_data(traj, controls, obstacles=centres, radii=radii)
+    data.obstacle_growth, data.obstacle_tau = grow, tau
+    DynamicObstaclesCritic(p, collision_cost=100000.0).score(data)
+    want = _costs_by_definition(data.trajectories, data.headings, data.controls, data.obstacles,
+                                data.obstacle_radii, grow, tau, data.half_length, data.half_width,
+                                p, p.weight * 100000.0)
+    met = want >= p.weight * 100000.0
+    assert met.any() and (~met).any() and (want[~met] > 0).any(), "samples that meet someone, graze a band, or not"
+    np.testing.assert_allclose(data.costs, want, rtol=1e-6, atol=1e-9)   # float32 steps in the kernel
+
+
 def test_the_lane_times_are_the_arc_length_over_the_speed_give_or_take_the_window():
     from services.planner.lane import _times
 

@@ -132,10 +132,13 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
     return centres, radii
 
 
+SLACK_M = 1e-6     # what the skip tests leave to rounding: they only skip who costs nothing
+
+
 @njit(parallel=True, cache=True)
 def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_cost, band,
            soft_weight, until_end, contact_steps, speed_scaled, sigmas, max_growth, react_s,
-           decel, full_speed, band_min, depth_steps, costs):
+           decel, full_speed, band_min, depth_steps, bound, costs):
     K, T = traj.shape[0], traj.shape[1]
     M = centres.shape[0]
     circ = math.hypot(hl, hw)
@@ -159,10 +162,10 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                 ox, oy = centres[m, t, 0], centres[m, t, 1]
                 dx, dy = ox - x, oy - y
                 if speed_scaled:
-                    # no zone grows past max_growth: someone beyond that reach is skipped
+                    # no zone grows past its ``bound``: someone beyond that reach is skipped
                     # before the square root that sizes their zone (most are, most steps)
-                    far = grow[m, 0] + max_growth + circ + band_t
-                    if abs(dx) > far or abs(dy) > far:
+                    far = bound[m, t] + circ + band_t
+                    if abs(dx) > far or abs(dy) > far or dx * dx + dy * dy > far * far:
                         continue
                 lx = c * dx + sn * dy
                 R = radii[m, t]
@@ -175,10 +178,19 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                 reach = R + circ + band_t
                 if abs(dx) > reach or abs(dy) > reach:
                     continue
+                # further than the body's circumcircle from the band's edge: beyond it
+                if dx * dx + dy * dy > (reach + SLACK_M) ** 2:
+                    continue
                 # signed distance from the obstacle centre to the rectangle's edge
                 ly = -sn * dx + c * dy
                 qx, qy = abs(lx) - hl, abs(ly) - hw
-                outside = math.hypot(max(qx, 0.0), max(qy, 0.0))
+                if qx > 0.0 and qy > 0.0:
+                    # off a corner: the length, unless it is beyond the band anyway
+                    if qx * qx + qy * qy > (R + band_t + SLACK_M) ** 2:
+                        continue
+                    outside = math.hypot(qx, qy)
+                else:
+                    outside = max(qx, qy, 0.0)    # along a side: the one length, exactly
                 inside = min(max(qx, qy), 0.0)
                 gap = outside + inside - R
                 if gap < 0.0:
@@ -231,4 +243,18 @@ class DynamicObstaclesCritic(Critic):
                p.safety_band_m, p.soft_weight, p.collision_until_end, p.contact_speed_steps,
                scaled, p.covariance_sigmas if p.covariance_growth else 0.0, p.max_growth_m,
                p.reaction_s, p.stop_decel_mps2, p.band_full_speed_mps, p.band_min_fraction,
-               p.depth_steps if p.collision_until_end else 0.0, data.costs)
+               p.depth_steps if p.collision_until_end else 0.0,
+               self._bound(data, grow, taus, scaled), data.costs)
+
+    def _bound(self, data, grow, taus, scaled) -> np.ndarray:
+        """Per person and step (M×T), the most a speed-scaled zone grows to: over the time
+        the fastest sample needs to stop, never past max_growth; what the kernel's zones are
+        sized to is never more, so who is beyond it is skipped before sizing theirs."""
+        if not scaled:
+            return np.zeros((0, 0))
+        p = self.p
+        fastest = float(np.abs(data.controls[..., 0]).max()) if data.controls.size else 0.0
+        tau = np.minimum(taus, p.reaction_s + fastest / p.stop_decel_mps2)
+        sigmas = p.covariance_sigmas if p.covariance_growth else 0.0
+        sigma = np.sqrt(np.maximum(grow[:, 1, None] + np.maximum(grow[:, 2, None], 0.0) * tau[None] ** 2, 0.0))
+        return grow[:, 0, None] + np.minimum(sigmas * sigma, p.max_growth_m) + SLACK_M
