@@ -133,20 +133,60 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
 
 
 SLACK_M = 1e-6     # what the skip tests leave to rounding: they only skip who costs nothing
+SPAN_STEPS = 10    # steps over which who a sample comes near is judged at once
+
+
+def _spans(centres: np.ndarray, bound: np.ndarray, span: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per person and span of ``span`` steps: the box round their predicted centres (M×S×4:
+    least and most x, then y) and their zone's bound over it (M×S)."""
+    M, T = centres.shape[0], centres.shape[1]
+    starts = range(0, T, span)
+    boxes = np.empty((M, len(starts), 4))
+    most = np.empty((M, len(starts)))
+    for i, t in enumerate(starts):
+        c = centres[:, t:t + span].astype(np.float64)
+        boxes[:, i, 0], boxes[:, i, 1] = c[..., 0].min(axis=1), c[..., 0].max(axis=1)
+        boxes[:, i, 2], boxes[:, i, 3] = c[..., 1].min(axis=1), c[..., 1].max(axis=1)
+        most[:, i] = bound[:, t:t + span].max(axis=1)
+    return boxes, most
 
 
 @njit(parallel=True, cache=True)
 def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_cost, band,
            soft_weight, until_end, contact_steps, speed_scaled, sigmas, max_growth, react_s,
-           decel, full_speed, band_min, depth_steps, bound, costs):
+           decel, full_speed, band_min, depth_steps, bound, boxes, most, span, costs):
     K, T = traj.shape[0], traj.shape[1]
     M = centres.shape[0]
     circ = math.hypot(hl, hw)
+    nearby = np.empty((K, M), dtype=np.int64)   # per sample, who it may come near this span
     for k in prange(K):
         s = 0.0
         contact = False
         deepest = 0.0
+        near = nearby[k]
+        n_near = 0
         for t in range(T):
+            if t % span == 0:
+                # who the sample may come near over the next span: anyone whose box of centres
+                # is further from the sample's box than their zone's bound, the body and the
+                # span's widest band reaches is skipped at each of its steps below
+                x0, x1, y0, y1, fastest = np.inf, -np.inf, np.inf, -np.inf, 0.0
+                for u in range(t, min(t + span, T)):
+                    x0, x1 = min(x0, traj[k, u, 0]), max(x1, traj[k, u, 0])
+                    y0, y1 = min(y0, traj[k, u, 1]), max(y1, traj[k, u, 1])
+                    fastest = max(fastest, abs(controls[k, u, 0]))
+                widest = band * max(band_min, min(1.0, fastest / full_speed)) if speed_scaled else band
+                n_near = 0
+                i = t // span
+                for m in range(M):
+                    gx = max(x0 - boxes[m, i, 1], boxes[m, i, 0] - x1, 0.0)
+                    gy = max(y0 - boxes[m, i, 3], boxes[m, i, 2] - y1, 0.0)
+                    reach = most[m, i] + circ + widest + SLACK_M
+                    if gx * gx + gy * gy <= reach * reach:
+                        near[n_near] = m
+                        n_near += 1
+            if n_near == 0:
+                continue     # nobody near: no contact, no band, nothing to add
             x, y = traj[k, t, 0], traj[k, t, 1]
             c, sn = headings[k, t, 0], headings[k, t, 1]
             v = controls[k, t, 0]
@@ -158,7 +198,8 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                 soft_scale *= soft_scale   # the cost as the square: harm grows with v²
             hit = -1
             soft = 0.0
-            for m in range(M):
+            for j in range(n_near):
+                m = near[j]
                 ox, oy = centres[m, t, 0], centres[m, t, 1]
                 dx, dy = ox - x, oy - y
                 if speed_scaled:
@@ -213,7 +254,7 @@ def _score(traj, headings, controls, centres, radii, grow, taus, hl, hw, step_co
                     closing = max(v * (c * dx + sn * dy) / norm, 0.0)
                     s += step_cost * ((T - t) + contact_steps * closing)
                 continue
-            if not contact:
+            if not contact and soft > 0.0:
                 s += soft_weight * soft_scale * soft / T
         # and the deeper into someone's zone, the worse: grazing the padding is not a collision
         s += step_cost * depth_steps * deepest / 0.1
@@ -238,21 +279,22 @@ class DynamicObstaclesCritic(Critic):
         scaled = p.speed_scaled and data.obstacle_growth is not None
         grow = data.obstacle_growth if scaled else np.zeros((data.obstacles.shape[0], 3))
         taus = data.obstacle_tau if scaled else np.zeros(data.obstacles.shape[1])
+        bound = self._bound(data, grow, taus, scaled)
         _score(data.trajectories, data.headings, data.controls, data.obstacles, data.obstacle_radii,
                grow, taus, data.half_length, data.half_width, p.weight * self.collision_cost,
                p.safety_band_m, p.soft_weight, p.collision_until_end, p.contact_speed_steps,
                scaled, p.covariance_sigmas if p.covariance_growth else 0.0, p.max_growth_m,
                p.reaction_s, p.stop_decel_mps2, p.band_full_speed_mps, p.band_min_fraction,
                p.depth_steps if p.collision_until_end else 0.0,
-               self._bound(data, grow, taus, scaled), data.costs)
+               bound, *_spans(data.obstacles, bound, SPAN_STEPS), SPAN_STEPS, data.costs)
 
     def _bound(self, data, grow, taus, scaled) -> np.ndarray:
-        """Per person and step (M×T), the most a speed-scaled zone grows to: over the time
-        the fastest sample needs to stop, never past max_growth; what the kernel's zones are
-        sized to is never more, so who is beyond it is skipped before sizing theirs."""
-        if not scaled:
-            return np.zeros((0, 0))
+        """Per person and step (M×T), the most their zone's radius is: a speed-scaled zone
+        grows over the time the fastest sample needs to stop, never past max_growth; what the
+        kernel sizes zones to is never more, so who is beyond it is skipped before sizing."""
         p = self.p
+        if not scaled:
+            return data.obstacle_radii.astype(np.float64) + SLACK_M
         fastest = float(np.abs(data.controls[..., 0]).max()) if data.controls.size else 0.0
         tau = np.minimum(taus, p.reaction_s + fastest / p.stop_decel_mps2)
         sigmas = p.covariance_sigmas if p.covariance_growth else 0.0
