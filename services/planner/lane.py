@@ -61,8 +61,8 @@ def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
 def _room_along_walks(pts, tau, walks, worst):
     """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
     then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
-    second after it; room is the distance at each point (C×N) and time of ``tau`` (C×N×J)
-    less need. The nearest is found by squared distance and only its length taken, once per
+    second after it; room is the distance at each point (C×N) and time of ``tau`` (C×N×J,
+    none before now) less need. The nearest is found by squared distance and only its length taken, once per
     candidate: a hypot at each of the C×N×J points was most of the lane's time."""
     for f in range(walks.shape[0]):
         x, y, bvx, bvy, avx, avy, start, need = walks[f]
@@ -71,10 +71,15 @@ def _room_along_walks(pts, tau, walks, worst):
             for n in range(pts.shape[1]):
                 qx, qy = pts[c, n, 0], pts[c, n, 1]
                 for j in range(tau.shape[2]):
-                    first = min(tau[c, n, j], start)
-                    then = max(tau[c, n, j] - start, 0.0)
-                    dx = qx - (x + bvx * first + avx * then)
-                    dy = qy - (y + bvy * first + avy * then)
+                    if start == 0.0:
+                        # walking from now (most): the same position, without the change
+                        dx = qx - (x + avx * tau[c, n, j])
+                        dy = qy - (y + avy * tau[c, n, j])
+                    else:
+                        first = min(tau[c, n, j], start)
+                        then = max(tau[c, n, j] - start, 0.0)
+                        dx = qx - (x + bvx * first + avx * then)
+                        dy = qy - (y + bvy * first + avy * then)
                     d2 = dx * dx + dy * dy
                     if d2 < best:
                         best, bx, by = d2, dx, dy
