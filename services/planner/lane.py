@@ -62,8 +62,8 @@ def _room_along_walks(pts, tau, walks, worst):
     """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
     then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
     second after it; room is the distance at each point (C×N) and time of ``tau`` (C×N×J,
-    none before now) less need. The nearest is found by squared distance and only its length taken, once per
-    candidate: a hypot at each of the C×N×J points was most of the lane's time."""
+    none before now) less need. The nearest is found by squared distance and only its length
+    taken, once per candidate: a hypot at each of the C×N×J points was most of the lane's time."""
     for f in range(walks.shape[0]):
         x, y, bvx, bvy, avx, avy, start, need = walks[f]
         for c in range(pts.shape[0]):
@@ -147,9 +147,9 @@ def _map_room(pts, distance, ox, oy, resolution, need):
 @njit(cache=True)
 def _passage(wall, run, zero):
     """Per offset and path point (C×N), inside the passage of offset ``zero``: walls are the
-    runs of ``wall`` at least ``run`` points long along the path (a morphological opening);
-    going out from ``zero`` either way, a free stretch, then a wall: what lies beyond is
-    another passage."""
+    runs of ``wall`` at least ``run`` points long along the path (scipy's binary opening, as
+    one pass); going out from ``zero`` either way, past any wall on the path itself (a box it
+    runs through), the free stretch up to the next wall: what lies beyond is another passage."""
     C, N = wall.shape
     solid = np.zeros_like(wall)
     for c in range(C):
@@ -208,7 +208,7 @@ class LaneShift:
         self.last_margin = None   # per candidate tried (steep ones after), the room (m): for tests
         self._offsets = np.linspace(-params.time_window_s, params.time_window_s, 5)   # s, about each pass
         self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
-        self._followed = {}
+        self._followed = {}       # per track (by id) this cycle: where on the path (_follow)
         # fine near the path (passing someone standing in a passage), twice as coarse further
         # out (round the end of a group)
         fine = min(params.fine_within_m, params.max_offset_m)
