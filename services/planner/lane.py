@@ -208,7 +208,8 @@ class LaneShift:
         self.last_margin = None   # per candidate tried (steep ones after), the room (m): for tests
         self._offsets = np.linspace(-params.time_window_s, params.time_window_s, 5)   # s, about each pass
         self._route = None        # this cycle's path ahead: points, arc length, normals, tangents
-        self._followed = {}       # per track (by id) this cycle: where on the path (_follow)
+        self._nearest_i = {}      # per track (by id) this cycle: the path point nearest them
+        self._followed = {}       # ... and where on the path someone walking down it is (_follow)
         # fine near the path (passing someone standing in a passage), twice as coarse further
         # out (round the end of a group)
         fine = min(params.fine_within_m, params.max_offset_m)
@@ -239,7 +240,7 @@ class LaneShift:
         h = ahead[:, 2].astype(np.float64)
         normal = np.column_stack([-np.sin(h), np.cos(h)])
         self._route = (xy, s, normal, np.column_stack([np.cos(h), np.sin(h)]))
-        self._followed = {}           # per track this cycle: where on the path (_follow)
+        self._nearest_i, self._followed = {}, {}   # this cycle's, for this cycle's path
         along = self._route[3][0]     # the path's direction here, not the ramp's
         within = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         crossing = [t for t in within if self._crossing(t, xy, h)]
@@ -334,7 +335,7 @@ class LaneShift:
         that is the dynamic critic's to find. The lane is for people along the path."""
         if math.hypot(tr.vx, tr.vy) < self.p.moving_speed_mps:
             return False
-        i = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
+        i = self._nearest(tr)
         c, s = math.cos(h[i]), math.sin(h[i])
         return abs(-s * tr.vx + c * tr.vy) > abs(c * tr.vx + s * tr.vy)
 
@@ -433,11 +434,20 @@ class LaneShift:
         py = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * tangent[0, 1]
         return [(px, py)]
 
+    def _nearest(self, tr) -> int:
+        """The index of this cycle's path point nearest ``tr`` (the side and the follow rule
+        both ask)."""
+        key = id(tr)
+        if key not in self._nearest_i:
+            xy = self._route[0]
+            self._nearest_i[key] = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
+        return self._nearest_i[key]
+
     def _on_path(self, tr) -> tuple[float, float, float] | None:
         """For :meth:`_follow`: how far along the path someone walking down it is, how far
         to its side, and how fast; None for anyone else."""
         xy, s, normal, tangent = self._route
-        i = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
+        i = self._nearest(tr)
         rel = np.array([tr.x, tr.y]) - xy[i]
         lateral = float(rel @ normal[i])
         speed = math.hypot(tr.vx, tr.vy)

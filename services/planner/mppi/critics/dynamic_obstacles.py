@@ -125,11 +125,16 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
     if params.covariance_growth:
         pos_var = 0.5 * (cov[:, 0, 0] + cov[:, 1, 1])[:, None]
         vel_var = 0.5 * (cov[:, 2, 2] + cov[:, 3, 3])[:, None]
-        sigma = np.sqrt(np.maximum(pos_var + vel_var * tau**2, 0.0))
-        radii[:] = r + np.minimum(params.covariance_sigmas * sigma, params.max_growth_m)
+        radii[:] = r + _grown(pos_var, vel_var, tau, params.covariance_sigmas, params.max_growth_m)
     else:
         radii[:] = r
     return centres, radii
+
+
+def _grown(pos_var, vel_var, tau, sigmas: float, cap: float) -> np.ndarray:
+    """Extension 1's growth of a radius after ``tau`` s: n_σ·σ(τ), σ² = position variance +
+    velocity variance × τ², never more than ``cap``."""
+    return np.minimum(sigmas * np.sqrt(np.maximum(pos_var + vel_var * tau**2, 0.0)), cap)
 
 
 SLACK_M = 1e-6     # what the skip tests leave to rounding: they only skip who costs nothing
@@ -298,5 +303,5 @@ class DynamicObstaclesCritic(Critic):
         fastest = float(np.abs(data.controls[..., 0]).max()) if data.controls.size else 0.0
         tau = np.minimum(taus, p.reaction_s + fastest / p.stop_decel_mps2)
         sigmas = p.covariance_sigmas if p.covariance_growth else 0.0
-        sigma = np.sqrt(np.maximum(grow[:, 1, None] + np.maximum(grow[:, 2, None], 0.0) * tau[None] ** 2, 0.0))
-        return grow[:, 0, None] + np.minimum(sigmas * sigma, p.max_growth_m) + SLACK_M
+        return grow[:, 0, None] + _grown(grow[:, 1, None], np.maximum(grow[:, 2, None], 0.0), tau[None],
+                                          sigmas, p.max_growth_m) + SLACK_M
