@@ -57,32 +57,79 @@ def _catching_up(tr, x: float, y: float, along: np.ndarray) -> bool:
     return where < 0.0 and speed > 0.0
 
 
+CHUNK = 8            # path points whose room to a walk is bounded at once (_room_along_walks)
+SLACK_M = 1e-6       # what those bounds leave to rounding: they skip only what lowers nothing
+
+
 @njit(cache=True)
-def _room_along_walks(pts, tau, walks, worst):
+def _walker_at(x, y, bvx, bvy, avx, avy, start, tau):
+    """Where a walk (at the first velocity until ``start``, at the second after it) is at
+    ``tau``; from now (``start`` 0) the same position without the change."""
+    if start == 0.0:
+        return x + avx * tau, y + avy * tau
+    first = min(tau, start)
+    then = max(tau - start, 0.0)
+    return x + bvx * first + avx * then, y + bvy * first + avy * then
+
+
+@njit(cache=True)
+def _room_along_walks(pts, times, offsets, walks, worst):
     """Lower ``worst`` (per candidate) to the least room to each walk: a row (x, y, vx, vy,
     then vx, then vy, from s, need) walks at the first velocity until ``from`` and at the
-    second after it; room is the distance at each point (C×N) and time of ``tau`` (C×N×J,
-    none before now) less need. The nearest is found by squared distance and only its length
-    taken, once per candidate: a hypot at each of the C×N×J points was most of the lane's time."""
+    second after it; room is the distance at each point (C×N) and time (``times`` C×N give or
+    take each of ``offsets``, none before now) less need. The nearest is found by squared
+    distance and only its length taken, once per candidate. Points go by ``CHUNK``: a chunk
+    whose box is further from the box the walk covers over its times than the nearest point
+    yet, or than what would lower ``worst``, is skipped (most are); ties go to the first point,
+    as in one pass over them all."""
+    C, N, J = pts.shape[0], pts.shape[1], offsets.shape[0]
+    Q = (N + CHUNK - 1) // CHUNK
+    early, late = offsets.min(), offsets.max()
+    box = np.empty((C, Q, 6))        # per chunk: least and most x, y, and the times' span
+    for c in range(C):
+        for q in range(Q):
+            x0, x1, y0, y1, t0, t1 = np.inf, -np.inf, np.inf, -np.inf, np.inf, -np.inf
+            for n in range(q * CHUNK, min(N, (q + 1) * CHUNK)):
+                x0, x1 = min(x0, pts[c, n, 0]), max(x1, pts[c, n, 0])
+                y0, y1 = min(y0, pts[c, n, 1]), max(y1, pts[c, n, 1])
+                t0, t1 = min(t0, times[c, n]), max(t1, times[c, n])
+            box[c, q, 0], box[c, q, 1], box[c, q, 2], box[c, q, 3] = x0, x1, y0, y1
+            box[c, q, 4], box[c, q, 5] = max(t0 + early, 0.0), max(t1 + late, 0.0)
+    gaps = np.empty(Q)
     for f in range(walks.shape[0]):
         x, y, bvx, bvy, avx, avy, start, need = walks[f]
-        for c in range(pts.shape[0]):
-            best, bx, by = np.inf, 0.0, 0.0
-            for n in range(pts.shape[1]):
-                qx, qy = pts[c, n, 0], pts[c, n, 1]
-                for j in range(tau.shape[2]):
-                    if start == 0.0:
-                        # walking from now (most): the same position, without the change
-                        dx = qx - (x + avx * tau[c, n, j])
-                        dy = qy - (y + avy * tau[c, n, j])
-                    else:
-                        first = min(tau[c, n, j], start)
-                        then = max(tau[c, n, j] - start, 0.0)
-                        dx = qx - (x + bvx * first + avx * then)
-                        dy = qy - (y + bvy * first + avy * then)
-                    d2 = dx * dx + dy * dy
-                    if d2 < best:
-                        best, bx, by = d2, dx, dy
+        for c in range(C):
+            limit = worst[c] + need          # a point further than this lowers nothing
+            if not limit >= 0.0:
+                continue
+            first, first_gap = 0, np.inf
+            for q in range(Q):
+                lo, hi = box[c, q, 4], box[c, q, 5]
+                ax, ay = _walker_at(x, y, bvx, bvy, avx, avy, start, lo)
+                bx_, by_ = _walker_at(x, y, bvx, bvy, avx, avy, start, hi)
+                wx0, wx1, wy0, wy1 = min(ax, bx_), max(ax, bx_), min(ay, by_), max(ay, by_)
+                if lo < start < hi:          # the walk turns inside the span: its corner too
+                    kx, ky = _walker_at(x, y, bvx, bvy, avx, avy, start, start)
+                    wx0, wx1, wy0, wy1 = min(wx0, kx), max(wx1, kx), min(wy0, ky), max(wy1, ky)
+                gx = max(wx0 - box[c, q, 1], box[c, q, 0] - wx1, 0.0)
+                gy = max(wy0 - box[c, q, 3], box[c, q, 2] - wy1, 0.0)
+                gaps[q] = gx * gx + gy * gy
+                if gaps[q] < first_gap:
+                    first, first_gap = q, gaps[q]
+            best, at, bx, by = np.inf, 0, 0.0, 0.0
+            for i in range(Q):
+                q = first if i == 0 else (i - 1 if i - 1 < first else i)   # the nearest chunk first
+                reach = min(math.sqrt(best), limit) + SLACK_M
+                if gaps[q] > reach * reach:
+                    continue
+                for n in range(q * CHUNK, min(N, (q + 1) * CHUNK)):
+                    qx, qy = pts[c, n, 0], pts[c, n, 1]
+                    for j in range(J):
+                        px, py = _walker_at(x, y, bvx, bvy, avx, avy, start, max(times[c, n] + offsets[j], 0.0))
+                        dx, dy = qx - px, qy - py
+                        d2 = dx * dx + dy * dy
+                        if d2 < best or (d2 == best and n * J + j < at):
+                            best, at, bx, by = d2, n * J + j, dx, dy
             _lower(worst, c, best, bx, by, need)
 
 
@@ -113,21 +160,18 @@ def _lower(worst, c, best, bx, by, need):
 
 
 @njit(cache=True)
-def _times(pts, speed, offsets):
-    """When the robot, driving each candidate (C×N×2) at ``speed`` from its start, passes each
-    point, give or take each of ``offsets`` (C×N×J, never before now): the distance along the
-    candidate (a steep ramp is longer) over the speed, summed point by point."""
-    C, N, J = pts.shape[0], pts.shape[1], offsets.shape[0]
-    tau = np.empty((C, N, J))
+def _arc(pts):
+    """How far along each candidate (C×N×2) each point is from its start (C×N; a steep ramp
+    is longer), summed point by point: over a speed, when the robot passes it."""
+    C, N = pts.shape[0], pts.shape[1]
+    out = np.empty((C, N))
     for c in range(C):
         s = 0.0
         for n in range(N):
             if n > 0:
                 s += math.hypot(pts[c, n, 0] - pts[c, n - 1, 0], pts[c, n, 1] - pts[c, n - 1, 1])
-            t = s / speed
-            for j in range(J):
-                tau[c, n, j] = max(t + offsets[j], 0.0)
-    return tau
+            out[c, n] = s
+    return out
 
 
 @njit(cache=True)
@@ -192,8 +236,11 @@ def _ramps(offsets, e0, s, slope, xy, normal, corridor):
             lateral = o + (e0 - o) * min(max(1.0 - s[n] / ramp[c], 0.0), 1.0)
             pts[c, n, 0] = xy[n, 0] + lateral * normal[n, 0]
             pts[c, n, 1] = xy[n, 1] + lateral * normal[n, 1]
-            i = min(max(np.searchsorted(offsets, lateral), 1), C - 1)
-            nearest = i - 1 if lateral - offsets[i - 1] < offsets[i] - lateral else i
+            if lateral == o:        # on the offset itself (past the ramp): its own row
+                nearest = c
+            else:
+                i = min(max(np.searchsorted(offsets, lateral), 1), C - 1)
+                nearest = i - 1 if lateral - offsets[i - 1] < offsets[i] - lateral else i
             if not corridor[nearest, n]:
                 inside[c] = False
     return ramp, pts, inside
@@ -264,11 +311,11 @@ class LaneShift:
         for slope, speed in tried:
             if slope not in geometry:    # the steep sides at either speed are the same sides
                 geometry[slope] = self._sides(slope, *args)
-            ramp, pts, static = geometry[slope]
-            sides.append((ramp, pts, static, self._room_to_people(pts, near, walking_on, speed)))
-            if (np.minimum(static, sides[-1][3]) >= 0.0).any():
+            ramp, pts, static, arc = geometry[slope]
+            sides.append((ramp, pts, static, arc, self._room_to_people(pts, arc, near, walking_on, speed)))
+            if (np.minimum(static, sides[-1][4]) >= 0.0).any():
                 break
-        ramp, pts, static, people = (np.concatenate(a) for a in zip(*sides))
+        ramp, pts, static, arc, people = (np.concatenate(a) for a in zip(*sides))
         offsets = np.resize(self.candidates, len(ramp))
         self.last_margin = margin = np.minimum(static, people)
         free = margin >= 0.0
@@ -296,14 +343,15 @@ class LaneShift:
             # middle. Whoever walks the robot's way or across still sets the pace
             others = [t for t in [*tracks, *walking_on] if any(t is c for c in crossing)
                       or not _oncoming(t, x, y, along, p.moving_speed_mps)]
-            self.pace = self._pace(pts[best], others, x, y, along, settled, crossers=crossing)
+            self.pace = self._pace(pts[best], others, x, y, along, settled, crossers=crossing,
+                                   arc=arc[best])
         elif best >= len(self.candidates):
             # stepping steeply out of a group's way: slowing down would leave the robot in it
             # (for those walking across, as ever, the pace)
-            self.pace = self._pace(pts[best], crossing, x, y, along, crossers=crossing)
+            self.pace = self._pace(pts[best], crossing, x, y, along, crossers=crossing, arc=arc[best])
         else:
             self.pace = self._pace(pts[best], [*tracks, *walking_on], x, y, along, settled,
-                                   crossers=crossing)
+                                   crossers=crossing, arc=arc[best])
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
         out[:, :2] = xy + full[:, None] * normal
@@ -314,19 +362,20 @@ class LaneShift:
 
     def _sides(self, slope, xy, s, normal, e0, distance, origin, resolution, corridor):
         """Every candidate offset ramped in from the robot's (``e0``) at ``slope``: the ramps'
-        lengths (C), the points (C×N×2), and the room each leaves to the map (less a metre
-        where it leaves the ``corridor``)."""
+        lengths (C), the points (C×N×2), the room each leaves to the map (less a metre where it
+        leaves the ``corridor``), and how far along each its points are (C×N)."""
         ramp, pts, inside = _ramps(self.candidates, float(e0), s, float(slope), xy, normal, corridor)
         static = self._static_room(pts, distance, origin, resolution).min(axis=1)
         static = np.where(inside, static, np.minimum(static, -1.0))
-        return ramp, pts, static
+        return ramp, pts, static, _arc(pts)
 
-    def _room_to_people(self, pts, near, walking_on, speed):
-        """Per candidate (C×N×2), the room it leaves to people when the robot drives it at
-        ``speed``."""
-        people = self._people_margin(pts, near, speed)
+    def _room_to_people(self, pts, arc, near, walking_on, speed):
+        """Per candidate (C×N×2, ``arc`` along it), the room it leaves to people when the robot
+        drives it at ``speed``."""
+        people = self._people_margin(pts, near, speed, arc=arc)
         if walking_on:   # they may walk on at any moment: now, or a second or more from now
-            people = np.minimum(people, self._people_margin(pts, walking_on, speed, starts=WALK_ON_STARTS_S))
+            people = np.minimum(people, self._people_margin(pts, walking_on, speed, starts=WALK_ON_STARTS_S,
+                                                            arc=arc))
         return people
 
     def _crossing(self, tr, xy, h) -> bool:
@@ -361,7 +410,7 @@ class LaneShift:
         return _passage(wall, run if run < wall.shape[1] else 1, len(self.candidates) // 2)
 
     def _pace(self, pts, tracks, x, y, along: np.ndarray, turns: bool = True,
-              crossers=()) -> float | None:
+              crossers=(), arc=None) -> float | None:
         """The top speed for this cycle: the fastest of the paces at which the chosen path
         meets nobody (crossers included) when the robot would be at each point; the slowest if
         none does. None (no cap) without anyone near. (Leaving people along the path out of it,
@@ -371,27 +420,30 @@ class LaneShift:
                 and not _catching_up(t, x, y, along)]
         if not near or not p.paces_mps:
             return None
+        arc = _arc(pts[None]) if arc is None else arc[None]
         for pace in sorted(p.paces_mps, reverse=True):
-            if self._people_margin(pts[None], near, speed=pace, along=along if turns else None)[0] >= 0.0:
+            if self._people_margin(pts[None], near, speed=pace, along=along if turns else None,
+                                   arc=arc)[0] >= 0.0:
                 return float(pace)
         slowest = float(min(p.paces_mps))
         if p.wait_for_crossers:
             # someone walking across meets the robot even at the slowest pace: wait for them
             # to pass (a crossing group is a wall walking sideways; creeping on walks into it)
             crossers = [t for t in near if any(t is c for c in crossers)]
-            if crossers and self._people_margin(pts[None], crossers, speed=slowest)[0] < 0.0:
+            if crossers and self._people_margin(pts[None], crossers, speed=slowest, arc=arc)[0] < 0.0:
                 return 0.0
         return slowest
 
     def _people_margin(self, pts, tracks, speed: float | None = None,
-                       starts=(0.0,), along=None) -> np.ndarray:
-        """Per candidate (C×N×2): the least room to any person when the robot passes each
+                       starts=(0.0,), along=None, arc=None) -> np.ndarray:
+        """Per candidate (C×N×2, ``arc`` along it, made here if not given): the least room to any person when the robot passes each
         point, driving along it at ``speed`` (default plan_speed_mps); each person walks from
         now, or standing until each of ``starts`` (s) and walking from then. With ``along``
         (the path's direction), someone walking towards the robot may also turn towards the
         path by each of ``turn_deg``, now or at each of ``turn_starts_s``."""
         p = self.p
-        tau = _times(pts, float(speed or p.plan_speed_mps), self._offsets)           # C×N×J
+        arc = _arc(pts) if arc is None else arc
+        times = arc / float(speed or p.plan_speed_mps)           # C×N, ± the offsets
         rows, paths, path_need = [], [], []
         for tr in tracks:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps
@@ -402,21 +454,21 @@ class LaneShift:
                 rows += [(tr.x, tr.y, vx, vy, tx, ty, start, need)
                          for tx, ty in self._turns(tr, pts[0, 0], along) for start in p.turn_starts_s]
             if moving and tuple(starts) == (0.0,):
-                for walk in self._follow(tr, tau):
+                for walk in self._follow(tr, times):
                     paths.append(walk)
                     path_need.append(need)
         worst = np.full(len(pts), np.inf)
         if rows:
-            _room_along_walks(pts, tau, np.array(rows, dtype=np.float64), worst)
+            _room_along_walks(pts, times, self._offsets, np.array(rows, dtype=np.float64), worst)
         if paths:
             _room_along_paths(pts, np.array([w[0] for w in paths]), np.array([w[1] for w in paths]),
                               np.array(path_need), worst)
         return worst
 
-    def _follow(self, tr, tau) -> list[tuple[np.ndarray, np.ndarray]]:
+    def _follow(self, tr, times) -> list[tuple[np.ndarray, np.ndarray]]:
         """Someone walking down the path towards the robot (within ``follow_deg`` of head on,
         ``follow_lateral_m`` of it) walks round its bends, as people walk a corridor: where
-        they are at each of ``tau``, keeping their offset from it. None for anyone else: a
+        they are at each of ``times`` (C×N) give or take the offsets (C×N×J), keeping their offset from it. None for anyone else: a
         constant velocity says that one coming round a corner walks on into the wall."""
         if self._route is None:
             return []
@@ -427,7 +479,8 @@ class LaneShift:
         if self._followed[key] is None:
             return []
         start, lateral, speed = self._followed[key]
-        at = start - speed * tau                               # N×J, arc length
+        tau = np.maximum(times[..., None] + self._offsets, 0.0)
+        at = start - speed * tau                               # C×N×J, arc length
         on = np.maximum(at, 0.0)
         past = np.minimum(at, 0.0)           # past the robot: on along the first leg, backwards
         px = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tangent[0, 0]

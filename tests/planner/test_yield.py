@@ -278,10 +278,12 @@ def test_someone_walking_up_the_route_towards_the_robot_is_predicted_round_its_c
     ls = lane()
     ls.shift(l_route(), (0.0, 0.0), walker, hall, (-5.0, -8.0), 0.05)
     assert ls.offset <= -0.5
-    # their walk, 2 s and 6 s on: still on the second leg, then on the first at their offset
-    (px, py), = ls._follow(walker[0], np.array([[2.0], [6.0]]))
-    assert (px[0, 0], py[0, 0]) == pytest.approx((5.2, -2.0), abs=0.06)
-    assert (px[1, 0], py[1, 0]) == pytest.approx((3.0, 0.2), abs=0.06)
+    # their walk, 2 s and 6 s on (the window's middle): still on the second leg, then on the
+    # first at their offset
+    (px, py), = ls._follow(walker[0], np.array([[2.0, 6.0]]))
+    assert ls._offsets[2] == 0.0
+    assert (px[0, 0, 2], py[0, 0, 2]) == pytest.approx((5.2, -2.0), abs=0.06)
+    assert (px[0, 1, 2], py[0, 1, 2]) == pytest.approx((3.0, 0.2), abs=0.06)
     across = [Track(id=1, x=6.3, y=-4.0, vx=0.0, vy=1.0, radius=0.25, confirmed=True)]
     assert ls._follow(across[0], np.zeros((1, 1))) == [], "1.3 m off the path: not walking it"
 
@@ -337,25 +339,32 @@ def test_a_walker_coming_down_a_corridor_is_made_room_for_at_speed():
 
 
 def test_the_lane_room_to_a_walk_is_the_least_distance_at_every_point_and_time_less_the_need():
-    """The lane's kernels keep only the nearest point's length: it must still be the least
-    room over every point and time, a walk that changes velocity at its ``from`` included."""
+    """The lane's kernels keep only the nearest point's length and skip chunks of points too
+    far to matter: it must still be the least room over every point and time, a walk that
+    changes velocity at its ``from`` (inside a chunk's times or not) included, and a room
+    already lower must stay."""
     from services.planner.lane import _room_along_paths, _room_along_walks
 
     rng = np.random.default_rng(11)
     C, N, J = 7, 30, 5
-    pts = rng.uniform(-3.0, 3.0, (C, N, 2))
-    tau = rng.uniform(0.0, 6.0, (C, N, J))
-    walks = np.column_stack([rng.uniform(-3, 3, (4, 2)), rng.uniform(-1.5, 1.5, (4, 4)),
-                             [0.0, 1.0, 2.5, 9.0], rng.uniform(0.4, 1.0, 4)])
-    worst = np.full(C, np.inf)
-    _room_along_walks(pts, tau, walks, worst)
-    want = np.full(C, np.inf)
-    for x, y, bvx, bvy, avx, avy, start, need in walks:
-        first, then = np.minimum(tau, start), np.maximum(tau - start, 0.0)
-        px, py = x + bvx * first + avx * then, y + bvy * first + avy * then
-        room = np.hypot(pts[..., 0, None] - px, pts[..., 1, None] - py) - need
-        want = np.minimum(want, room.reshape(C, -1).min(axis=1))
-    np.testing.assert_allclose(worst, want, rtol=0, atol=1e-12)
+    offsets = np.linspace(-1.0, 1.0, J)
+    for trial in range(200):
+        pts = rng.uniform(-3.0, 3.0, (C, N, 2)) if trial % 2 else \
+            np.cumsum(rng.uniform(-0.1, 0.2, (C, N, 2)), axis=1)        # scattered, or paths
+        times = np.sort(rng.uniform(0.0, 6.0, (C, N)), axis=1) if trial % 3 else rng.uniform(0.0, 6.0, (C, N))
+        tau = np.maximum(times[..., None] + offsets, 0.0)
+        walks = np.column_stack([rng.uniform(-3, 3, (4, 2)), rng.uniform(-1.5, 1.5, (4, 4)),
+                                 [0.0, 1.0, 2.5, 9.0], rng.uniform(0.4, 1.0, 4)])
+        start = rng.uniform(-1.0, 3.0, C) if trial % 4 == 0 else np.full(C, np.inf)
+        worst = start.copy()
+        _room_along_walks(pts, times, offsets, walks, worst)
+        want = start.copy()
+        for x, y, bvx, bvy, avx, avy, begin, need in walks:
+            first, then = np.minimum(tau, begin), np.maximum(tau - begin, 0.0)
+            px, py = x + bvx * first + avx * then, y + bvy * first + avy * then
+            room = np.hypot(pts[..., 0, None] - px, pts[..., 1, None] - py) - need
+            want = np.minimum(want, room.reshape(C, -1).min(axis=1))
+        np.testing.assert_allclose(worst, want, rtol=0, atol=1e-12)
 
     px, py = rng.uniform(-3, 3, (2, 3, C, N, J))
     need = np.array([0.5, 0.7, 0.9])
@@ -437,15 +446,13 @@ def test_the_dynamic_critic_skips_only_people_whose_zone_and_band_it_does_not_re
     np.testing.assert_allclose(data.costs, want, rtol=1e-6, atol=1e-9)   # float32 steps in the kernel
 
 
-def test_the_lane_times_are_the_arc_length_over_the_speed_give_or_take_the_window():
-    from services.planner.lane import _times
+def test_the_lane_arc_is_the_length_along_each_candidate_point_by_point():
+    from services.planner.lane import _arc
 
     rng = np.random.default_rng(5)
     pts = np.cumsum(rng.uniform(0.0, 0.1, (4, 25, 2)), axis=1)
-    offsets = np.linspace(-1.0, 1.0, 5)
-    arc = np.concatenate([np.zeros((4, 1)), np.cumsum(np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1)), 1)], 1)
-    want = np.maximum(arc[..., None] / 0.6 + offsets, 0.0)
-    np.testing.assert_allclose(_times(pts, 0.6, offsets), want, rtol=0, atol=1e-12)
+    want = np.concatenate([np.zeros((4, 1)), np.cumsum(np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1)), 1)], 1)
+    np.testing.assert_allclose(_arc(pts), want, rtol=0, atol=1e-12)
 
 
 def test_the_lane_passage_is_the_wall_runs_opened_then_the_free_stretch_round_the_path():
