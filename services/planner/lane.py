@@ -125,7 +125,8 @@ def _room_along_walks(pts, times, offsets, walks, worst):
                 for n in range(q * CHUNK, min(N, (q + 1) * CHUNK)):
                     qx, qy = pts[c, n, 0], pts[c, n, 1]
                     for j in range(J):
-                        px, py = _walker_at(x, y, bvx, bvy, avx, avy, start, max(times[c, n] + offsets[j], 0.0))
+                        tau = max(times[c, n] + offsets[j], 0.0)
+                        px, py = _walker_at(x, y, bvx, bvy, avx, avy, start, tau)
                         dx, dy = qx - px, qy - py
                         d2 = dx * dx + dy * dy
                         if d2 < best or (d2 == best and n * J + j < at):
@@ -436,11 +437,12 @@ class LaneShift:
 
     def _people_margin(self, pts, tracks, speed: float | None = None,
                        starts=(0.0,), along=None, arc=None) -> np.ndarray:
-        """Per candidate (C×N×2, ``arc`` along it, made here if not given): the least room to any person when the robot passes each
-        point, driving along it at ``speed`` (default plan_speed_mps); each person walks from
-        now, or standing until each of ``starts`` (s) and walking from then. With ``along``
-        (the path's direction), someone walking towards the robot may also turn towards the
-        path by each of ``turn_deg``, now or at each of ``turn_starts_s``."""
+        """Per candidate (C×N×2, ``arc`` along it, made here if not given): the least room to
+        any person when the robot passes each point, driving along it at ``speed`` (default
+        plan_speed_mps); each person walks from now, or standing until each of ``starts`` (s)
+        and walking from then. With ``along`` (the path's direction), someone walking towards
+        the robot may also turn towards the path by each of ``turn_deg``, now or at each of
+        ``turn_starts_s``."""
         p = self.p
         arc = _arc(pts) if arc is None else arc
         times = arc / float(speed or p.plan_speed_mps)           # C×N, ± the offsets
@@ -468,8 +470,9 @@ class LaneShift:
     def _follow(self, tr, times) -> list[tuple[np.ndarray, np.ndarray]]:
         """Someone walking down the path towards the robot (within ``follow_deg`` of head on,
         ``follow_lateral_m`` of it) walks round its bends, as people walk a corridor: where
-        they are at each of ``times`` (C×N) give or take the offsets (C×N×J), keeping their offset from it. None for anyone else: a
-        constant velocity says that one coming round a corner walks on into the wall."""
+        they are at each of ``times`` (C×N) give or take the offsets (C×N×J), keeping their
+        offset from it. None for anyone else: a constant velocity says that one coming round a
+        corner walks on into the wall."""
         if self._route is None:
             return []
         xy, s, normal, tangent = self._route
