@@ -26,15 +26,16 @@ def weights(costs, temperature):
     return w / w.sum()
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def weighted_noise(w, noise):
-    """Σ_k w_k · δu_k, T×2."""
+    """Σ_k w_k · δu_k, T×2, summed over k in order; sample by sample, so the noise is read in
+    the order it lies (summed per step and axis, the reads went K apart: slower on one thread,
+    no faster on two)."""
     K, T = noise.shape[0], noise.shape[1]
     out = np.zeros((T, 2), dtype=np.float64)
-    for j in prange(T * 2):
-        t, a = j // 2, j % 2
-        s = 0.0
-        for k in range(K):
-            s += w[k] * noise[k, t, a]
-        out[t, a] = s
+    for k in range(K):
+        wk = w[k]
+        for t in range(T):
+            out[t, 0] += wk * noise[k, t, 0]
+            out[t, 1] += wk * noise[k, t, 1]
     return out
