@@ -224,10 +224,10 @@ class SafetyLayer:
         if s_people < s:
             s, action, reason, trigger = s_people, "approach", "a tracked person in the protective field", None
         # the warning field slows the robot near what it drives towards; not an escape from
-        # someone who would walk into it where it stands (the protective field still holds)
-        escaping = s > 0.0 and self._walked_into(v, w, people)
+        # someone who would walk into it where it stands (the protective field still holds;
+        # judged last, only where the field would slow the robot)
         if p.warning.enabled and t_free < p.warning.time_s and s * abs(v) > p.warning.speed_mps \
-                and not escaping:
+                and not self._walked_into(v, w, people):
             s = p.warning.speed_mps / abs(v)
             if action == "clear":
                 action, trigger = "slowdown", self._point(xs, ys, i_free)
