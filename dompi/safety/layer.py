@@ -8,8 +8,7 @@ footprint, grown by the margin, reaches any return of the scan it was given.
 
 Actions, strongest last:
 - ``clear``: sent as requested;
-- ``slowdown``: a return inside the warning field; |v| capped (Nav2 ``slowdown``), but not an
-  escape from someone walking who would walk into the robot standing still;
+- ``slowdown``: a return inside the warning field; |v| capped (Nav2 ``slowdown``);
 - ``approach``: a return or a person inside the protective field of the requested speed; the
   largest speed along the same curvature whose field is clear (Nav2 ``approach``, sized from
   braking instead of a fixed time);
@@ -223,11 +222,7 @@ class SafetyLayer:
         s_people = self._people_scale(v, w, s, beta, people)
         if s_people < s:
             s, action, reason, trigger = s_people, "approach", "a tracked person in the protective field", None
-        # the warning field slows the robot near what it drives towards; not an escape from
-        # someone who would walk into it where it stands (the protective field still holds;
-        # judged last, only where the field would slow the robot)
-        if p.warning.enabled and t_free < p.warning.time_s and s * abs(v) > p.warning.speed_mps \
-                and not self._walked_into(v, w, people):
+        if p.warning.enabled and t_free < p.warning.time_s and s * abs(v) > p.warning.speed_mps:
             s = p.warning.speed_mps / abs(v)
             if action == "clear":
                 action, trigger = "slowdown", self._point(xs, ys, i_free)
@@ -301,23 +296,6 @@ class SafetyLayer:
         beta = self._beta(v, w)
         scale = fld.largest_scale(t_free, lat, beta)
         return self._people_scale(v, w, scale, beta, people) if scale > 1e-3 else 0.0
-
-    def _walked_into(self, v, w, people) -> bool:
-        """Someone walking (faster than ``tracks.walking_speed_mps``) walks into the robot
-        within ``tracks.escape_horizon_s`` even if it stops now: standing is no refuge from
-        them (as in :meth:`_without_walking_in`)."""
-        if people is None:
-            return False
-        tp = self.p.tracks
-        margin = self.p.margin_m * min(1.0, abs(v) / tp.margin_full_speed_mps)
-        cx, cy, cvx, cvy, cr, cg = people
-        walking = np.hypot(cvx, cvy) > tp.walking_speed_mps
-        if not walking.any():
-            return False
-        return fld.first_contact(cx[walking], cy[walking], cvx[walking], cvy[walking],
-                                 cr[walking] + margin, cg[walking], v, w, 0.0, self.latency_s,
-                                 self._beta(v, w), self.hl, self.hw, 0.02,
-                                 tp.escape_horizon_s) < math.inf
 
     def _people_scale(self, v, w, s_max, beta, people) -> float:
         """The largest scale up to ``s_max`` at which braking meets no predicted person; 0 (stop,

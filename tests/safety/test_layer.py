@@ -382,31 +382,3 @@ def test_a_walker_who_would_walk_into_a_stopped_robot_is_no_wall_to_its_present_
     walked_in = results["in"]
     assert walked_in.action == "approach" and walked_in.v > 0.5 and walked_in.w == 0.0
     assert "straight only" in walked_in.reason
-
-
-def test_an_escape_from_someone_who_would_walk_into_the_robot_is_not_slowed_by_the_warning_field():
-    """A wall 1.2 m ahead is in the warning field of 0.8 m/s, not in its protective field:
-    driving at it, the robot is slowed to the warning speed. Someone 0.75 m behind and 0.47 m to
-    the left walking in at 1.45 m/s reaches the robot even if it stops: driving on, turning away
-    from them, is an escape, and slowing it only lets them catch it (the dev split's
-    `overtaken` runs 58, 135 and 141 were walked into so). The protective field still holds."""
-    behind = person(-0.75, 0.47, 1.45, 0.0)
-    behind.covariance = np.diag([1e-3] * 4)
-    standing = person(-0.75, 0.47, 0.0, 0.0)
-    standing.covariance = np.diag([1e-3] * 4)
-    results = {}
-    for name, tracks in (("none", []), ("standing", [standing]), ("walking in", [behind])):
-        lay = layer()
-        lay.on_scan(wall_scan(1.2), (0, 0, 0))
-        lay.on_tracks(tracks, stamp=100.0)
-        results[name] = lay.limit(0.8, -0.3, now=100.0, pose=(0, 0, 0), velocity=(0.5, -0.3))
-    for name in ("none", "standing"):
-        d = results[name]
-        assert d.action == "slowdown" and d.v == pytest.approx(0.4), name
-    escape = results["walking in"]
-    assert escape.action == "clear" and (escape.v, escape.w) == (0.8, -0.3)
-    # a wall in the protective field still limits the escape
-    lay = layer()
-    lay.on_scan(wall_scan(0.5), (0, 0, 0))
-    lay.on_tracks([behind], stamp=100.0)
-    assert lay.limit(0.8, -0.3, now=100.0, pose=(0, 0, 0), velocity=(0.5, -0.3)).v < 0.8
