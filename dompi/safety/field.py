@@ -89,10 +89,16 @@ def _point_time(x, y, v, w, x0, x1, h, hl, hw):
         if abs(v) < STILL:
             return INF
         dx, dy = -v, 0.0
-    elif abs(v) < STILL and math.hypot(x, y) >= math.hypot(hl, hw) + (x1 - hl):
-        return INF   # turning on the spot: a point beyond the corners' circle and the margin stays so
     else:
-        dx, dy = w * (y - v / w), -w * x   # -ω × (p - ICR): the point's velocity relative to the body
+        cy = v / w
+        if math.hypot(x, y - cy) >= math.hypot(hl, hw + abs(cy)) + (x1 - hl):
+            # turning about a centre (0, cy): the point keeps its distance to it, and no point of
+            # the body is further from it than the far corners, so a point beyond their circle
+            # and the margin never comes within the margin of the body (on the spot, cy = 0:
+            # past the corners' circle). The margin is square: such a point may still cross
+            # its corner, where the body is further than the margin away
+            return INF
+        dx, dy = w * (y - cy), -w * x   # -ω × (p - ICR): the point's velocity relative to the body
     if _inside(x, y, x0, x1, h):
         if _deepening(x, y, dx, dy, hl, hw):
             return 0.0

@@ -151,12 +151,13 @@ def test_facing_a_wall_a_refused_arc_still_lets_its_speed_through_straight():
     assert (d.action, d.v, d.w) == ("stop", 0.0, 0.0), "forward is at the wall, turning or not"
 
 
-def test_stopped_at_an_angle_by_a_wall_a_refused_arc_still_lets_its_turn_through():
+def test_stopped_at_an_angle_by_a_wall_straightening_up_is_let_through():
     # the dev split's `head_on` run 26, a 2 m corridor: the robot stepped aside and stopped at
     # 40° to the wall, its margin's corner at the wall; the person walking down the corridor
     # would clip its back corner. It asks to drive on straightening up: that swings its front
-    # corner into the wall, and so does its speed alone; its turn alone, on the spot, swings
-    # the back corner out of their way and keeps the front one off the wall: that is sent
+    # corner through the square corner of its margin, but never nearer the wall than the margin
+    # (0.12 m): the arc is sent whole. Driving on straight is at the wall; turning in while
+    # driving is too, and its turn alone, on the spot, keeps the corners off the wall
     heading = math.radians(40.0)
     wall_x = np.arange(-2.0, 3.0, 0.01)
     wx, wy = wall_x, np.full_like(wall_x, 0.52)     # the wall, 0.52 m to the left of the centre
@@ -165,11 +166,10 @@ def test_stopped_at_an_angle_by_a_wall_a_refused_arc_still_lets_its_turn_through
     lay = layer()
     assert lay.on_scan(scan_of_points(xs, ys, fill=6.0), (0, 0, 0))
     d = lay.limit(0.3, -0.9, now=100.05, pose=(0, 0, 0))
-    assert (d.action, d.v) == ("approach", 0.0) and d.w == pytest.approx(-0.9), d
-    assert d.reason.endswith("turn only")
-    # driving on straight, or turning in while driving, is at the wall all the same
+    assert (d.action, d.v, d.w) == ("clear", 0.3, -0.9), d
     assert lay.limit(0.3, 0.0, now=100.05, pose=(0, 0, 0)).action == "stop"
-    assert lay.limit(0.3, 0.9, now=100.05, pose=(0, 0, 0)).v == 0.0
+    d = lay.limit(0.3, 0.9, now=100.05, pose=(0, 0, 0))
+    assert (d.action, d.v, d.w) == ("approach", 0.0, 0.9) and d.reason.endswith("turn only"), d
     # the kernels: a point in the square margin's corner, beyond the body's corner, is taken
     # deeper only by a motion towards that corner (not by one in across the nearest side that
     # leaves it farther from the body); turning on the spot, a point beyond the corners'
@@ -181,13 +181,38 @@ def test_stopped_at_an_angle_by_a_wall_a_refused_arc_still_lets_its_turn_through
     assert fld._point_time(0.39, 0.33, 0.3, 0.0, -hl - m, hl + m, hw + m, hl, hw) == 0.0
 
 
+def test_a_robot_still_turning_at_an_angle_by_a_wall_is_not_stopped_by_the_margins_square_corner():
+    # the dev split's head_on run 112: in a 1.84 m corridor the robot stood turned 44° to the
+    # wall, its front corner 0.14 m from it, and asked to straighten up. Each cycle its turn
+    # alone was let through on the spot; the next, still turning at 0.22 rad/s with 1 cm/s of
+    # creep, its present motion was "cannot stop": the wall lay inside the square corner of the
+    # margin that the corner sweeps, though no point of the body comes within the margin of
+    # it. It stood at the angle, its back corner in the walker's way, until walked into
+    a = math.radians(44.0)
+    t = np.arange(-2.0, 2.0, 0.01)
+    xs, ys = 0.409 + t * math.cos(a), -0.3376 + t * math.sin(a)
+    lay = layer()
+    assert lay.on_scan(scan_of_points(xs, ys, fill=6.0), (0, 0, 0))
+    d = lay.limit(0.3, 1.0, now=100.05, pose=(0, 0, 0), velocity=(0.01, 0.22))
+    assert (d.action, d.v, d.w) == ("clear", 0.3, 1.0), d
+    assert lay.limit(0.3, 0.0, now=100.05, pose=(0, 0, 0)).v < 0.05, "driving at the wall is not"
+    # the kernel: turning about a centre 5 cm to the side, a point beyond the far corners'
+    # circle about it and the margin is never reached, however it crosses the square corner;
+    # one inside that circle is at once, where the motion takes it deeper
+    hl, hw, m = lay.hl, lay.hw, lay.p.margin_m
+    box = (-hl - m, hl + m, hw + m, hl, hw)
+    assert math.hypot(0.409, -0.3376 - 0.05) >= math.hypot(hl, hw + 0.05) + m
+    assert fld._point_time(0.409, -0.3376, 0.011, 0.22, *box) == math.inf
+    assert fld._point_time(-0.2, -0.3, 0.011, 0.22, *box) == 0.0
+
+
 def test_an_arc_let_through_only_at_a_crawl_is_refused_for_its_speed_alone():
     # the dev split's `overtaking` run 26, at the corner of an L-shaped corridor: a wall behind
     # and right of the robot, which asks to turn left, driving on; the turn swings its back
     # corner into the wall, so the arc is let through at 3 cm/s: standing, for 5 s on end.
     # Straight on, the back corner leaves the wall: that is sent
     xs = np.arange(-1.2, 0.3, 0.01)
-    ys = -0.148 - 0.261 * (xs + 1.168)
+    ys = -0.098 - 0.261 * (xs + 1.168)     # (5 cm nearer than there: within the margin)
     lay = layer()
     assert lay.on_scan(scan_of_points(xs, ys, fill=6.0), (0, 0, 0))
     d = lay.limit(0.46, 0.74, now=100.05, pose=(0, 0, 0), velocity=(0.02, 0.04))
@@ -361,11 +386,11 @@ def test_someone_faster_from_behind_lets_a_turn_away_through_and_stops_a_turn_to
 
 def test_a_walker_who_would_walk_into_a_stopped_robot_is_no_wall_to_its_present_motion():
     """Turning left at 0.6 m/s, 0.8 rad/s, the back right corner swings towards someone 0.5 m
-    behind and 0.55 m to the right. As a wall (no track, or a track of someone standing there,
+    behind and 0.5 m to the right. As a wall (no track, or a track of someone standing there,
     or walking off), their returns stop the robot: its present motion cannot stop before them.
     Walking in at 1.4 m/s, they would reach a stopped robot anyway: stopping is no refuge, so
     the check of the people decides, and lets the robot drive straight on away from them."""
-    px, py = -0.5, -0.55
+    px, py = -0.5, -0.50
     a = np.linspace(0.0, 2 * math.pi, 60)
     scan = scan_of_points(px + 0.25 * np.cos(a), py + 0.25 * np.sin(a), fill=6.0)
     results = {}
