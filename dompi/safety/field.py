@@ -81,17 +81,27 @@ def _entry_angle(x, y, cy, x0, x1, h):
 
 
 @njit(cache=True)
-def _point_time(x, y, v, w, x0, x1, h, hl, hw):
+def _turn_reach(v, w, x1, hl, hw):
+    """How far from the centre of the turn (v, ω) the body and the margin reach: the far
+    corners' circle and the margin (``x1`` - ``hl``); the same for every point of a check."""
+    if abs(w) < STRAIGHT_W:
+        return INF
+    return math.hypot(hl, hw + abs(v / w)) + (x1 - hl)
+
+
+@njit(cache=True)
+def _point_time(x, y, v, w, x0, x1, h, hl, hw, reach):
     """Requested seconds at (v, ω) until the point (robot frame) meets the rectangle
     [x0, x1] × [-h, h] (the footprint inflated by the margin); 0 for a point in the margin that
-    the motion takes deeper, the un-inflated footprint's contact time for one it does not."""
+    the motion takes deeper, the un-inflated footprint's contact time for one it does not.
+    ``reach`` is :func:`_turn_reach` of the motion."""
     if abs(w) < STRAIGHT_W:
         if abs(v) < STILL:
             return INF
         dx, dy = -v, 0.0
     else:
         cy = v / w
-        if math.hypot(x, y - cy) >= math.hypot(hl, hw + abs(cy)) + (x1 - hl):
+        if math.hypot(x, y - cy) >= reach:
             # turning about a centre (0, cy): the point keeps its distance to it, and no point of
             # the body is further from it than the far corners, so a point beyond their circle
             # and the margin never comes within the margin of the body (on the spot, cy = 0:
@@ -121,9 +131,10 @@ def _point_time(x, y, v, w, x0, x1, h, hl, hw):
 def free_time(xs, ys, v, w, hl, hw, margin):
     """The smallest time to contact over the points, and the index of that point (-1: none)."""
     x0, x1, h = -hl - margin, hl + margin, hw + margin
+    reach = _turn_reach(v, w, x1, hl, hw)
     best, arg = INF, -1
     for i in range(xs.shape[0]):
-        t = _point_time(xs[i], ys[i], v, w, x0, x1, h, hl, hw)
+        t = _point_time(xs[i], ys[i], v, w, x0, x1, h, hl, hw, reach)
         if t < best:
             best, arg = t, i
     return best, arg
@@ -133,9 +144,10 @@ def free_time(xs, ys, v, w, hl, hw, margin):
 def times_to_contact(xs, ys, v, w, hl, hw, margin):
     """Every point's time to contact (for drawing which returns are in the field)."""
     x0, x1, h = -hl - margin, hl + margin, hw + margin
+    reach = _turn_reach(v, w, x1, hl, hw)
     out = np.empty(xs.shape[0])
     for i in range(xs.shape[0]):
-        out[i] = _point_time(xs[i], ys[i], v, w, x0, x1, h, hl, hw)
+        out[i] = _point_time(xs[i], ys[i], v, w, x0, x1, h, hl, hw, reach)
     return out
 
 

@@ -177,8 +177,9 @@ def test_stopped_at_an_angle_by_a_wall_straightening_up_is_let_through():
     hl, hw, m = lay.hl, lay.hw, lay.p.margin_m
     assert not fld._deepening(0.39, 0.33, -0.30, 0.36, hl, hw)
     assert fld._deepening(0.39, 0.33, -0.30, -0.36, hl, hw)
-    assert fld._point_time(0.39, 0.33, 0.0, 0.9, -hl - m, hl + m, hw + m, hl, hw) == math.inf
-    assert fld._point_time(0.39, 0.33, 0.3, 0.0, -hl - m, hl + m, hw + m, hl, hw) == 0.0
+    box = (-hl - m, hl + m, hw + m, hl, hw)
+    assert fld._point_time(0.39, 0.33, 0.0, 0.9, *box, fld._turn_reach(0.0, 0.9, hl + m, hl, hw)) == math.inf
+    assert fld._point_time(0.39, 0.33, 0.3, 0.0, *box, fld._turn_reach(0.3, 0.0, hl + m, hl, hw)) == 0.0
 
 
 def test_a_robot_still_turning_at_an_angle_by_a_wall_is_not_stopped_by_the_margins_square_corner():
@@ -202,8 +203,10 @@ def test_a_robot_still_turning_at_an_angle_by_a_wall_is_not_stopped_by_the_margi
     hl, hw, m = lay.hl, lay.hw, lay.p.margin_m
     box = (-hl - m, hl + m, hw + m, hl, hw)
     assert math.hypot(0.409, -0.3376 - 0.05) >= math.hypot(hl, hw + 0.05) + m
-    assert fld._point_time(0.409, -0.3376, 0.011, 0.22, *box) == math.inf
-    assert fld._point_time(-0.2, -0.3, 0.011, 0.22, *box) == 0.0
+    reach = fld._turn_reach(0.011, 0.22, hl + m, hl, hw)
+    assert reach == math.hypot(hl, hw + 0.05) + m
+    assert fld._point_time(0.409, -0.3376, 0.011, 0.22, *box, reach) == math.inf
+    assert fld._point_time(-0.2, -0.3, 0.011, 0.22, *box, reach) == 0.0
 
 
 def test_an_arc_let_through_only_at_a_crawl_is_refused_for_its_speed_alone():
