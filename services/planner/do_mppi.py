@@ -19,7 +19,7 @@ from dompi.planning import Command, Observation, Status
 
 from .costmap import LocalCostmap
 from .followers import FollowerMemory
-from .mppi.critics.dynamic_obstacles import growth, predict
+from .mppi.critics.dynamic_obstacles import predictions
 from .mppi.optimizer import Optimizer
 from .mppi.scene import Scene
 from .params import PlannerParams, load_params
@@ -183,10 +183,8 @@ class MPPIPlanner:
             tracks = [t for t in tracks if t.id not in pacing]
         if self.dynamic and tracks:
             lead = max(obs.t - (obs.scan.stamp if obs.scan is not None else obs.t), 0.0)
-            centres, radii = predict(tracks, (x, y), lead, o.steps, o.model_dt_s,
-                                     self.params.dynamic_obstacles)
-            grow, tau = growth(tracks, (x, y), lead, o.steps, o.model_dt_s,
-                               self.params.dynamic_obstacles)
+            centres, radii, grow, tau = predictions(tracks, (x, y), lead, o.steps, o.model_dt_s,
+                                                    self.params.dynamic_obstacles)
         else:
             centres = np.zeros((0, o.steps, 2), np.float32)
             radii = np.zeros((0, o.steps), np.float32)

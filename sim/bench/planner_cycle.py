@@ -20,7 +20,7 @@ from dompi.planning import Footprint
 
 from services.planner.costmap import LocalCostmap
 from services.planner.do_mppi import load_params
-from services.planner.mppi.critics.dynamic_obstacles import predict
+from services.planner.mppi.critics.dynamic_obstacles import predictions
 from services.planner.mppi.optimizer import Optimizer
 from services.planner.mppi.scene import Scene
 from services.planner.reference_path import straight_line
@@ -54,7 +54,6 @@ def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int
     from dompi.config import load
 
     from services.planner.lane import LaneShift
-    from services.planner.mppi.critics.dynamic_obstacles import growth
     from services.planner.variants import apply
 
     if variant:
@@ -76,9 +75,8 @@ def run_bench(samples: int, steps: int, obstacles: int, cycles: int, warmup: int
     cycle_ms, stages, critics = [], {}, {}
     for i in range(warmup + cycles):
         t0 = time.perf_counter()
-        centres, radii = predict(tracks, state[:2], 0.02, o.steps, o.model_dt_s,
-                                 params.dynamic_obstacles)
-        grow, tau = growth(tracks, state[:2], 0.02, o.steps, o.model_dt_s, params.dynamic_obstacles)
+        centres, radii, grow, tau = predictions(tracks, state[:2], 0.02, o.steps, o.model_dt_s,
+                                                params.dynamic_obstacles)
         t_pred = time.perf_counter()
         window, v_cap = path, None
         if lane is not None:

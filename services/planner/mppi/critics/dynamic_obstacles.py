@@ -80,13 +80,26 @@ def _chosen(tracks: list[Track], robot_xy, params) -> list[Track]:
     return chosen[:params.max_obstacles]
 
 
+def predictions(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, params) -> tuple:
+    """:func:`predict` and :func:`growth` at once, as the planner wants them every cycle: the
+    tracks chosen and their columns read once, not twice."""
+    chosen = _chosen(tracks, robot_xy, params)
+    cols = _columns(chosen) if chosen else None
+    return (*_predicted(chosen, cols, lead_s, steps, dt, params),
+            *_growth_of(chosen, cols, lead_s, steps, dt, params))
+
+
 def growth(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, params) -> tuple:
     """What a speed-scaled radius needs, for the tracks :func:`predict` chose: M×3 (r + δ,
     position variance, velocity variance) and the prediction time of each step (T)."""
     chosen = _chosen(tracks, robot_xy, params)
+    return _growth_of(chosen, _columns(chosen) if chosen else None, lead_s, steps, dt, params)
+
+
+def _growth_of(chosen: list[Track], cols, lead_s: float, steps: int, dt: float, params) -> tuple:
     out = np.zeros((len(chosen), 3), dtype=np.float64)
     if chosen:
-        r, vx, vy, cov = _columns(chosen)
+        r, vx, vy, cov = cols
         standing = np.hypot(vx, vy) < params.standing_speed_mps
         out[:, 0] = r + np.where(standing, params.standing_padding_m, params.padding_m)
         out[:, 1] = 0.5 * (cov[:, 0, 0] + cov[:, 1, 1])
@@ -110,13 +123,17 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
     step t is for lead_s + (t + 1)·Δt after the track was measured.
     """
     chosen = _chosen(tracks, robot_xy, params)
+    return _predicted(chosen, _columns(chosen) if chosen else None, lead_s, steps, dt, params)
+
+
+def _predicted(chosen: list[Track], cols, lead_s: float, steps: int, dt: float, params) -> tuple:
     M = len(chosen)
     centres = np.zeros((M, steps, 2), dtype=np.float32)
     radii = np.zeros((M, steps), dtype=np.float32)
     tau = lead_s + dt * np.arange(1, steps + 1)
     if not chosen:
         return centres, radii
-    radius, vx, vy, cov = _columns(chosen)
+    radius, vx, vy, cov = cols
     x = np.array([t.x for t in chosen], dtype=np.float64)[:, None]
     y = np.array([t.y for t in chosen], dtype=np.float64)[:, None]
     centres[:, :, 0] = x + vx[:, None] * tau
@@ -141,18 +158,23 @@ SLACK_M = 1e-6     # what the skip tests leave to rounding: they only skip who c
 SPAN_STEPS = 10    # steps over which who a sample comes near is judged at once
 
 
+@njit(cache=True)
 def _spans(centres: np.ndarray, bound: np.ndarray, span: int) -> tuple[np.ndarray, np.ndarray]:
     """Per person and span of ``span`` steps: the box round their predicted centres (M×S×4:
     least and most x, then y) and their zone's bound over it (M×S)."""
     M, T = centres.shape[0], centres.shape[1]
-    starts = range(0, T, span)
-    boxes = np.empty((M, len(starts), 4))
-    most = np.empty((M, len(starts)))
-    for i, t in enumerate(starts):
-        c = centres[:, t:t + span].astype(np.float64)
-        boxes[:, i, 0], boxes[:, i, 1] = c[..., 0].min(axis=1), c[..., 0].max(axis=1)
-        boxes[:, i, 2], boxes[:, i, 3] = c[..., 1].min(axis=1), c[..., 1].max(axis=1)
-        most[:, i] = bound[:, t:t + span].max(axis=1)
+    S = (T + span - 1) // span
+    boxes = np.empty((M, S, 4))
+    most = np.empty((M, S))
+    for m in range(M):
+        for i in range(S):
+            x0, x1, y0, y1, b = np.inf, -np.inf, np.inf, -np.inf, -np.inf
+            for t in range(i * span, min(T, (i + 1) * span)):
+                x, y = np.float64(centres[m, t, 0]), np.float64(centres[m, t, 1])
+                x0, x1, y0, y1 = min(x0, x), max(x1, x), min(y0, y), max(y1, y)
+                b = max(b, bound[m, t])
+            boxes[m, i, 0], boxes[m, i, 1], boxes[m, i, 2], boxes[m, i, 3] = x0, x1, y0, y1
+            most[m, i] = b
     return boxes, most
 
 
