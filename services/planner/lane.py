@@ -291,9 +291,10 @@ class LaneShift:
         self._nearest_i, self._followed = {}, {}   # this cycle's, for this cycle's path
         along = self._route[3][0]     # the path's direction here, not the ramp's
         within = [t for t in tracks if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
+        walking_on = [t for t in walking_on if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
+        self._find_nearest([*within, *walking_on])
         crossing = [t for t in within if self._crossing(t, xy, h)]
         near = [t for t in within if not any(t is c for c in crossing)]
-        walking_on = [t for t in walking_on if math.hypot(t.x - x, t.y - y) <= p.lookahead_m + NEAR_EXTRA_M]
         e0 = float((np.array([x, y]) - xy[0]) @ normal[0])   # the robot's offset now
         keep = s <= p.lookahead_m
         if not near and not walking_on:
@@ -316,7 +317,8 @@ class LaneShift:
             sides.append((ramp, pts, static, arc, self._room_to_people(pts, arc, near, walking_on, speed)))
             if (np.minimum(static, sides[-1][4]) >= 0.0).any():
                 break
-        ramp, pts, static, arc, people = (np.concatenate(a) for a in zip(*sides))
+        # the points and arc lengths stay per side (only the chosen one's are wanted)
+        ramp, static, people = (np.concatenate(a) for a in zip(*[(r, st, pe) for r, _, st, _, pe in sides]))
         offsets = np.resize(self.candidates, len(ramp))
         self.last_margin = margin = np.minimum(static, people)
         free = margin >= 0.0
@@ -335,6 +337,8 @@ class LaneShift:
         else:
             best = int(np.argmax(static - switch))
         self.offset = float(offsets[best])
+        _, pts, _, arc, _ = sides[best // len(self.candidates)]
+        chosen, arc_chosen = pts[best % len(self.candidates)], arc[best % len(self.candidates)]
         # someone walking towards the robot may turn across its path: passed slowly, once the
         # robot is on its side; getting there slowly would only leave it in a group's way
         settled = abs(e0 - self.offset) <= SETTLED_M
@@ -344,15 +348,15 @@ class LaneShift:
             # middle. Whoever walks the robot's way or across still sets the pace
             others = [t for t in [*tracks, *walking_on] if any(t is c for c in crossing)
                       or not _oncoming(t, x, y, along, p.moving_speed_mps)]
-            self.pace = self._pace(pts[best], others, x, y, along, settled, crossers=crossing,
-                                   arc=arc[best])
+            self.pace = self._pace(chosen, others, x, y, along, settled, crossers=crossing,
+                                   arc=arc_chosen)
         elif best >= len(self.candidates):
             # stepping steeply out of a group's way: slowing down would leave the robot in it
             # (for those walking across, as ever, the pace)
-            self.pace = self._pace(pts[best], crossing, x, y, along, crossers=crossing, arc=arc[best])
+            self.pace = self._pace(chosen, crossing, x, y, along, crossers=crossing, arc=arc_chosen)
         else:
-            self.pace = self._pace(pts[best], [*tracks, *walking_on], x, y, along, settled,
-                                   crossers=crossing, arc=arc[best])
+            self.pace = self._pace(chosen, [*tracks, *walking_on], x, y, along, settled,
+                                   crossers=crossing, arc=arc_chosen)
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
         out[:, :2] = xy + full[:, None] * normal
@@ -489,6 +493,16 @@ class LaneShift:
         px = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tangent[0, 0]
         py = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * tangent[0, 1]
         return [(px, py)]
+
+    def _find_nearest(self, tracks) -> None:
+        """:meth:`_nearest` for all of ``tracks`` at once, in one array operation."""
+        if not tracks:
+            return
+        xy = self._route[0]
+        tx = np.array([t.x for t in tracks], dtype=np.float64)[:, None]
+        ty = np.array([t.y for t in tracks], dtype=np.float64)[:, None]
+        nearest = np.argmin(np.hypot(xy[None, :, 0] - tx, xy[None, :, 1] - ty), axis=1)
+        self._nearest_i.update((id(t), int(i)) for t, i in zip(tracks, nearest))
 
     def _nearest(self, tr) -> int:
         """The index of this cycle's path point nearest ``tr`` (the side and the follow rule
