@@ -178,8 +178,9 @@ def test_stopped_at_an_angle_by_a_wall_straightening_up_is_let_through():
     assert not fld._deepening(0.39, 0.33, -0.30, 0.36, hl, hw)
     assert fld._deepening(0.39, 0.33, -0.30, -0.36, hl, hw)
     box = (-hl - m, hl + m, hw + m, hl, hw)
-    assert fld._point_time(0.39, 0.33, 0.0, 0.9, *box, fld._turn_reach(0.0, 0.9, hl + m, hl, hw)) == math.inf
-    assert fld._point_time(0.39, 0.33, 0.3, 0.0, *box, fld._turn_reach(0.3, 0.0, hl + m, hl, hw)) == 0.0
+    on_the_spot, straight = fld._turn_reach(0.0, 0.9, hl + m, hl, hw), fld._turn_reach(0.3, 0.0, hl + m, hl, hw)
+    assert fld._point_time(0.39, 0.33, 0.0, 0.9, *box, on_the_spot) == math.inf
+    assert fld._point_time(0.39, 0.33, 0.3, 0.0, *box, straight) == 0.0
 
 
 def test_a_robot_still_turning_at_an_angle_by_a_wall_is_not_stopped_by_the_margins_square_corner():

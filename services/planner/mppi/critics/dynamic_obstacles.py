@@ -97,6 +97,7 @@ def growth(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float, 
 
 
 def _growth_of(chosen: list[Track], cols, lead_s: float, steps: int, dt: float, params) -> tuple:
+    """:func:`growth` of tracks already chosen, their :func:`_columns` given (None for none)."""
     out = np.zeros((len(chosen), 3), dtype=np.float64)
     if chosen:
         r, vx, vy, cov = cols
@@ -127,6 +128,7 @@ def predict(tracks: list[Track], robot_xy, lead_s: float, steps: int, dt: float,
 
 
 def _predicted(chosen: list[Track], cols, lead_s: float, steps: int, dt: float, params) -> tuple:
+    """:func:`predict` of tracks already chosen, their :func:`_columns` given (None for none)."""
     M = len(chosen)
     centres = np.zeros((M, steps, 2), dtype=np.float32)
     radii = np.zeros((M, steps), dtype=np.float32)
