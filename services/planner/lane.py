@@ -318,7 +318,7 @@ class LaneShift:
             if (np.minimum(static, sides[-1][4]) >= 0.0).any():
                 break
         # the points and arc lengths stay per side (only the chosen one's are wanted)
-        ramp, static, people = (np.concatenate(a) for a in zip(*[(r, st, pe) for r, _, st, _, pe in sides]))
+        ramp, static, people = (np.concatenate([side[i] for side in sides]) for i in (0, 2, 4))
         offsets = np.resize(self.candidates, len(ramp))
         self.last_margin = margin = np.minimum(static, people)
         free = margin >= 0.0
@@ -337,8 +337,8 @@ class LaneShift:
         else:
             best = int(np.argmax(static - switch))
         self.offset = float(offsets[best])
-        _, pts, _, arc, _ = sides[best // len(self.candidates)]
-        chosen, arc_chosen = pts[best % len(self.candidates)], arc[best % len(self.candidates)]
+        side, i = divmod(best, len(self.candidates))
+        chosen, arc_chosen = sides[side][1][i], sides[side][3][i]
         # someone walking towards the robot may turn across its path: passed slowly, once the
         # robot is on its side; getting there slowly would only leave it in a group's way
         settled = abs(e0 - self.offset) <= SETTLED_M
@@ -507,11 +507,9 @@ class LaneShift:
     def _nearest(self, tr) -> int:
         """The index of this cycle's path point nearest ``tr`` (the side and the follow rule
         both ask)."""
-        key = id(tr)
-        if key not in self._nearest_i:
-            xy = self._route[0]
-            self._nearest_i[key] = int(np.argmin(np.hypot(xy[:, 0] - tr.x, xy[:, 1] - tr.y)))
-        return self._nearest_i[key]
+        if id(tr) not in self._nearest_i:   # shift finds them for everyone near at once
+            self._find_nearest([tr])
+        return self._nearest_i[id(tr)]
 
     def _on_path(self, tr) -> tuple[float, float, float] | None:
         """For :meth:`_follow`: how far along the path someone walking down it is, how far
