@@ -211,13 +211,18 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
     return f"{problem} (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else problem
 
 
+# libyaml's parser where PyYAML was built with it (its wheels are): the same documents, parsed
+# ten times faster (30 → 3 ms for params.yaml, which every service and every bench episode reads)
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def _read_yaml(path: Path) -> dict:
     try:
         text = path.read_text()
     except FileNotFoundError:
         raise ConfigError(f"parameter file {path} does not exist (set DOMPI_CONFIG or --config)")
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_LOADER)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path.name}: not valid YAML: {_yaml_problem(exc)}") from None
     if data is None:
@@ -239,7 +244,7 @@ def _apply_env(raw: dict, env: Mapping[str, str], sources: dict) -> None:
         if section not in SECTIONS:
             raise ConfigError(f"{name}: unknown section {section!r} (known: {', '.join(SECTIONS)})")
         try:
-            value = yaml.safe_load(text)
+            value = yaml.load(text, Loader=_LOADER)
         except yaml.YAMLError as exc:
             raise ConfigError(f"{name}: not a YAML value: {_yaml_problem(exc)}") from None
         target = raw.setdefault(section, {}) or {}
