@@ -31,6 +31,7 @@ import math
 from collections import deque
 
 import numpy as np
+from numba import njit
 
 from dompi.msgs import Scan
 
@@ -40,11 +41,47 @@ from .params import StaticEvidenceParams
 TURN_RATE_MAX_GAP_S = 1.0
 
 
+@njit(cache=True)
+def _evidence(points, poses, ranges, starts, counts, a0s, incs, turns, turn_rps, free_angle,
+              timing_error, tol_m, tol_fraction, max_range):
+    """(hits, frees) of ``points`` (N×2) over the scans packed by :meth:`FreeSpaceMemory._packed`:
+    per scan, the beam nearest each point's bearing and its neighbours within the angle."""
+    hits = frees = 0
+    for s in range(poses.shape[0]):
+        n, base, inc = counts[s], starts[s], incs[s]
+        angle = free_angle + timing_error * (abs(turn_rps) + abs(turns[s]))
+        k = max(1, math.ceil(angle / inc - 1e-6))   # the increment is a float32
+        for q in range(points.shape[0]):
+            dx, dy = points[q, 0] - poses[s, 0], points[q, 1] - poses[s, 1]
+            d = math.hypot(dx, dy)
+            bearing = math.atan2(dy, dx) - poses[s, 2]
+            i = int(math.floor(((bearing - a0s[s]) % (2 * math.pi)) / inc + 0.5))
+            tol = tol_m + tol_fraction * d
+            hit = False
+            for j in range(-1, 2):
+                if abs(ranges[base + (i + j) % n] - d) <= tol:
+                    hit = True
+            if hit:
+                hits += 1
+                continue
+            if not d < max_range:
+                continue
+            free = True
+            for j in range(-k, k + 1):
+                if not ranges[base + (i + j) % n] > d + tol:
+                    free = False
+                    break
+            if free:
+                frees += 1
+    return hits, frees
+
+
 class FreeSpaceMemory:
     def __init__(self, p: StaticEvidenceParams):
         self.p = p
         # (stamp, pose, ranges, angle_min, angle_increment, turn rate)
         self.scans: deque[tuple[float, np.ndarray, np.ndarray, float, float, float]] = deque()
+        self._pack = None       # the scans as arrays for _evidence, made again after each add
 
     def turn_rate(self, stamp: float, pose) -> float:
         """The robot's turn rate (rad/s) since the last scan remembered, 0 without one."""
@@ -64,27 +101,32 @@ class FreeSpaceMemory:
                            turn))
         while self.scans and self.scans[0][0] < scan.stamp - self.p.window_s:
             self.scans.popleft()
+        self._pack = None
 
     def evidence(self, points: np.ndarray, turn_rps: float = 0.0) -> tuple[int, int]:
         """(hits, frees) over the remembered scans for these odom points (N×2), seen in a scan
-        taken while the robot turned at ``turn_rps``."""
-        hits = frees = 0
+        taken while the robot turned at ``turn_rps``. A beam (or either neighbour) returning
+        within the tolerance of a point's distance is a hit; every beam within the angle passing
+        beyond it, a free look (within ``max_range_m``)."""
+        if not self.scans:
+            return 0, 0
         p = self.p
-        for _, pose, r, a0, inc, turn in self.scans:
-            n = len(r)
-            dx, dy = points[:, 0] - pose[0], points[:, 1] - pose[1]
-            d = np.hypot(dx, dy)
-            bearing = np.arctan2(dy, dx) - pose[2]
-            i = np.floor(np.remainder(bearing - a0, 2 * math.pi) / inc + 0.5).astype(np.int64)
-            angle = math.radians(p.free_angle_deg) + p.timing_error_s * (abs(turn_rps) + abs(turn))
-            k = max(1, math.ceil(angle / inc - 1e-6))   # the increment is a float32
-            near = np.stack([r[(i + j) % n] for j in range(-k, k + 1)])     # (2k+1)×N
-            tol = p.tolerance_m + p.tolerance_fraction * d
-            hit = (np.abs(near[k - 1:k + 2] - d) <= tol).any(axis=0)
-            free = (near > d + tol).all(axis=0) & (d < p.max_range_m)
-            hits += int(hit.sum())
-            frees += int((free & ~hit).sum())
-        return hits, frees
+        points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        return _evidence(points, *self._packed(), float(turn_rps), math.radians(p.free_angle_deg),
+                         p.timing_error_s, p.tolerance_m, p.tolerance_fraction, p.max_range_m)
+
+    def _packed(self) -> tuple:
+        """The remembered scans as arrays: poses (S×3), every scan's ranges end to end, where
+        each starts and how many, and per scan its first angle, increment and turn rate."""
+        if self._pack is None:
+            counts = np.array([len(r) for _, _, r, _, _, _ in self.scans], dtype=np.int64)
+            self._pack = (np.array([pose for _, pose, _, _, _, _ in self.scans], dtype=np.float64),
+                          np.concatenate([r for _, _, r, _, _, _ in self.scans]),
+                          np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64), counts,
+                          np.array([a0 for _, _, _, a0, _, _ in self.scans], dtype=np.float64),
+                          np.array([inc for _, _, _, _, inc, _ in self.scans], dtype=np.float64),
+                          np.array([turn for _, _, _, _, _, turn in self.scans], dtype=np.float64))
+        return self._pack
 
     @property
     def ready(self) -> bool:

@@ -57,6 +57,8 @@ class TrackerService:
             disc = b * b - (cx * cx + cy * cy - r * r)
             ranges = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0.0)), np.inf).astype(np.float32)
             self.tracker.update(Scan(stamp=1.0 + 0.1 * k, ranges=ranges), (0.0, 0.0, 0.0))
+        if self.tracker.memory is not None:   # judged only once 1.2 s are remembered: compile now
+            self.tracker.memory.evidence(np.zeros((1, 2)))
         self.tracker = Tracker(params)
         self.node.log.info("warmed up in %.2f s", time.perf_counter() - t0)
 
