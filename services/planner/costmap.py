@@ -36,12 +36,18 @@ def _raytrace(grid, x0, y0, res, sx, sy, hx, hy, valid, skip):
             continue
         dx, dy = hx[i] - sx, hy[i] - sy
         steps = int(math.sqrt(dx * dx + dy * dy) / (0.5 * res))
+        inside = False
         for s in range(steps):
             f = s / max(steps, 1)
             c = int(math.floor((sx + f * dx - x0) / res))
             r = int(math.floor((sy + f * dy - y0) / res))
             if 0 <= r < n and 0 <= c < n:
                 grid[r, c] = 0
+                inside = True
+            elif inside:
+                # out of the window again: a cell index only moves one way along a beam (each
+                # step's arithmetic is monotone in s), so no later step comes back in
+                break
     for i in range(hx.shape[0]):
         if not valid[i] or skip[i]:
             continue
