@@ -134,6 +134,58 @@ def _room_along_walks(pts, times, offsets, walks, worst):
             _lower(worst, c, best, bx, by, need)
 
 
+@njit(cache=True, error_model="numpy")    # a zero-length segment's slope: inf, never read
+def _walk_round(s, xy, normal, tx, ty, start, lateral, speed, times, offsets):
+    """Where someone walking the path backwards (from arc length ``start``, at ``lateral`` off
+    it, at ``speed``) is at each of ``times`` (C×N) give or take ``offsets`` (J): C×N×J each of
+    x and y. Past the path's start they walk on backwards along its first direction (tx, ty).
+    The path's points and normals at an arc length are np.interp's along ``s``, in NumPy's
+    arithmetic: the same segment (the last knot at or before it), the same slopes, the same
+    fall-back to the segment's far end where that gives NaN."""
+    C, N, J, K = times.shape[0], times.shape[1], offsets.shape[0], s.shape[0]
+    fp = np.empty((4, K))        # x, y of the points, then of the normals, along the path
+    fp[0], fp[1], fp[2], fp[3] = xy[:, 0], xy[:, 1], normal[:, 0], normal[:, 1]
+    slopes = np.empty((4, K - 1))
+    for q in range(4):
+        for k in range(K - 1):
+            slopes[q, k] = (fp[q, k + 1] - fp[q, k]) / (s[k + 1] - s[k])
+    px, py = np.empty((C, N, J)), np.empty((C, N, J))
+    at_ = np.empty(4)
+    k = 0
+    for c in range(C):
+        for j in range(J):
+            for n in range(N):      # along a candidate the arc length moves a little a step
+                at = start - speed * max(times[c, n] + offsets[j], 0.0)   # arc length
+                x, past = max(at, 0.0), min(at, 0.0)
+                if x > s[K - 1]:
+                    k = K
+                elif x < s[0]:
+                    k = -1
+                else:                   # walked to from the last one
+                    k = min(max(k, 0), K - 1)
+                    while k > 0 and s[k] > x:
+                        k -= 1
+                    while k + 1 < K and s[k + 1] <= x:
+                        k += 1
+                for q in range(4):
+                    if k < 0:
+                        v = fp[q, 0]
+                    elif k >= K - 1:
+                        v = fp[q, K - 1]
+                    elif s[k] == x:
+                        v = fp[q, k]
+                    else:
+                        v = slopes[q, k] * (x - s[k]) + fp[q, k]
+                        if v != v:
+                            v = slopes[q, k] * (x - s[k + 1]) + fp[q, k + 1]
+                            if v != v and fp[q, k] == fp[q, k + 1]:
+                                v = fp[q, k]
+                    at_[q] = v
+                px[c, n, j] = at_[0] + lateral * at_[2] + past * tx
+                py[c, n, j] = at_[1] + lateral * at_[3] + past * ty
+    return px, py
+
+
 @njit(cache=True)
 def _room_along_paths(pts, px, py, need, worst):
     """The same for walks given as positions (W×C×N×J each) with their needs (W)."""
@@ -486,13 +538,8 @@ class LaneShift:
         if self._followed[key] is None:
             return []
         start, lateral, speed = self._followed[key]
-        tau = np.maximum(times[..., None] + self._offsets, 0.0)
-        at = start - speed * tau                               # C×N×J, arc length
-        on = np.maximum(at, 0.0)
-        past = np.minimum(at, 0.0)           # past the robot: on along the first leg, backwards
-        px = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tangent[0, 0]
-        py = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * tangent[0, 1]
-        return [(px, py)]
+        return [_walk_round(s, xy, normal, float(tangent[0, 0]), float(tangent[0, 1]), start, lateral,
+                            speed, np.ascontiguousarray(times, dtype=np.float64), self._offsets)]
 
     def _find_nearest(self, tracks) -> None:
         """:meth:`_nearest` for all of ``tracks`` at once, in one array operation."""
