@@ -479,3 +479,30 @@ def test_the_lane_passage_is_the_wall_runs_opened_then_the_free_stretch_round_th
                     elif started:
                         break
         np.testing.assert_array_equal(_passage(wall, run if run < N else 1, zero), want)
+
+
+def test_a_walker_following_the_path_is_placed_where_np_interp_puts_them():
+    """The kernel that walks someone back along the path (lane._walk_round) against the numpy
+    expression it stands for, on random paths with repeated points, walkers starting before,
+    along and past the path, and times that reach beyond either end."""
+    from services.planner.lane import _walk_round
+
+    rng = np.random.default_rng(7)
+    offsets = np.linspace(-1.0, 1.0, 5)
+    for _ in range(200):
+        K = int(rng.integers(3, 120))
+        steps = rng.uniform(0.0, 0.1, K - 1)
+        steps[rng.uniform(size=K - 1) < 0.1] = 0.0                  # repeated points
+        s = np.concatenate([[0.0], np.cumsum(steps)])
+        xy, normal = rng.normal(0, 5, (K, 2)), rng.normal(0, 1, (K, 2))
+        times = rng.uniform(0.0, 6.0, (int(rng.integers(1, 20)), K))
+        start, lateral, speed = rng.uniform(-1.0, s[-1] + 1.0), rng.normal(), rng.uniform(0.0, 2.0)
+        tx, ty = rng.normal(), rng.normal()
+        px, py = _walk_round(s, xy, normal, tx, ty, start, lateral, speed, times, offsets)
+        at = start - speed * np.maximum(times[..., None] + offsets, 0.0)
+        on, past = np.maximum(at, 0.0), np.minimum(at, 0.0)
+        with np.errstate(all="ignore"):
+            want_x = np.interp(on, s, xy[:, 0]) + lateral * np.interp(on, s, normal[:, 0]) + past * tx
+            want_y = np.interp(on, s, xy[:, 1]) + lateral * np.interp(on, s, normal[:, 1]) + past * ty
+        np.testing.assert_array_equal(px, want_x)
+        np.testing.assert_array_equal(py, want_y)
