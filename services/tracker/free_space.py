@@ -119,13 +119,11 @@ class FreeSpaceMemory:
         """The remembered scans as arrays: poses (S×3), every scan's ranges end to end, where
         each starts and how many, and per scan its first angle, increment and turn rate."""
         if self._pack is None:
-            counts = np.array([len(r) for _, _, r, _, _, _ in self.scans], dtype=np.int64)
-            self._pack = (np.array([pose for _, pose, _, _, _, _ in self.scans], dtype=np.float64),
-                          np.concatenate([r for _, _, r, _, _, _ in self.scans]),
-                          np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64), counts,
-                          np.array([a0 for _, _, _, a0, _, _ in self.scans], dtype=np.float64),
-                          np.array([inc for _, _, _, _, inc, _ in self.scans], dtype=np.float64),
-                          np.array([turn for _, _, _, _, _, turn in self.scans], dtype=np.float64))
+            _, poses, ranges, a0s, incs, turns = zip(*self.scans)
+            counts = np.array([len(r) for r in ranges], dtype=np.int64)
+            starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+            self._pack = (np.array(poses, dtype=np.float64), np.concatenate(ranges), starts, counts,
+                          *(np.array(v, dtype=np.float64) for v in (a0s, incs, turns)))
         return self._pack
 
     @property
