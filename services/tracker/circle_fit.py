@@ -72,7 +72,8 @@ def fit_circle(points: np.ndarray, sensor_xy, p: CircleParams) -> Circle:
         cx, cy, r2, ok = _kasa(points)
         if ok and r2 > 0:
             r = math.sqrt(r2)
-            mx, my = points[:, 0].mean(), points[:, 1].mean()
+            n = len(points)             # sum / n: mean's arithmetic, without its overhead
+            mx, my = points[:, 0].sum() / n, points[:, 1].sum() / n
             behind = math.hypot(cx - sx, cy - sy) > math.hypot(mx - sx, my - sy)
             if p.min_radius_m <= r <= p.max_radius_m and behind:
                 return Circle(float(cx), float(cy), r, _rms_residual(points, cx, cy, r), True)

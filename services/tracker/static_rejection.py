@@ -43,14 +43,14 @@ def is_wall(seg: Segment, p: StaticRejectionParams) -> bool:
         return True
     if extent < p.line_min_length_m or len(pts) < 3:
         return False
-    centred = pts - pts.mean(axis=0)
+    centred = pts - pts.sum(axis=0) / len(pts)    # mean's arithmetic, without its overhead
     # the spread across the best line: the smaller eigenvalue of the 2×2 scatter
     sxx, syy = centred[:, 0] @ centred[:, 0], centred[:, 1] @ centred[:, 1]
     sxy = centred[:, 0] @ centred[:, 1]
     small = 0.5 * (sxx + syy) - np.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
     residual = np.sqrt(max(small, 0.0) / len(pts))
     if extent >= p.face_min_length_m:
-        return residual < p.line_residual_m + p.face_residual_per_m * float(np.mean(seg.ranges))
+        return residual < p.line_residual_m + p.face_residual_per_m * float(seg.ranges.sum() / len(seg.ranges))
     return residual < p.line_residual_m
 
 

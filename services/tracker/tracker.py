@@ -32,6 +32,7 @@ from .free_space import FreeSpaceMemory
 from .static_rejection import MapFilter, reject_static
 
 _FAR = 1e6  # the cost of an impossible pairing: finite, so the solver never sees an all-inf row
+_ORDER = np.ix_([0, 2, 1, 3], [0, 2, 1, 3])   # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
 
 
 @dataclass
@@ -63,6 +64,7 @@ class Tracker:
         self.next_id = 1
         self.last_stamp: float | None = None
         self._origin = (0.0, 0.0)      # where the lidar was for the scan being folded in
+        self._motion = {}              # F and Q per scan interval: nearly every scan has the same
 
     # ------------------------------------------------------------------ detection
 
@@ -116,8 +118,13 @@ class Tracker:
     def _predict(self, dt: float) -> None:
         if dt <= 0:
             return
-        F = np.array([[1, dt, 0, 0], [0, 1, 0, 0], [0, 0, 1, dt], [0, 0, 0, 1]], dtype=float)
-        Q = Q_discrete_white_noise(dim=2, dt=dt, var=self.p.filter.accel_std_mps2 ** 2, block_size=2)
+        if dt not in self._motion:
+            if len(self._motion) > 64:     # irregular stamps: keep the cache small
+                self._motion.clear()
+            F = np.array([[1, dt, 0, 0], [0, 1, 0, 0], [0, 0, 1, dt], [0, 0, 0, 1]], dtype=float)
+            Q = Q_discrete_white_noise(dim=2, dt=dt, var=self.p.filter.accel_std_mps2 ** 2, block_size=2)
+            self._motion[dt] = (F, Q)
+        F, Q = self._motion[dt]
         for t in self.tracks:
             t.kf.predict(F=F, Q=Q)
 
@@ -228,15 +235,16 @@ class Tracker:
         pts = np.array([(tt, px, py) for tt, px, py in t.seen if stamp - tt <= lc.motion_window_s + 1e-9])
         if len(pts) < lc.motion_min_points:
             return False
-        tc = pts[:, 0] - pts[:, 0].mean()
+        n = len(pts)                     # sum / n is mean's own arithmetic, without its overhead
+        tc = pts[:, 0] - pts[:, 0].sum() / n
         span = float(tc.max() - tc.min())
         denom = float(tc @ tc)
         if span <= 0.0 or denom <= 0.0:
             return False
-        xy = pts[:, 1:] - pts[:, 1:].mean(axis=0)
+        xy = pts[:, 1:] - pts[:, 1:].sum(axis=0) / n
         v = (tc @ xy) / denom                                   # least-squares velocity
         travel = float(np.hypot(*v)) * span
-        scatter = float(np.sqrt(((xy - tc[:, None] * v) ** 2).sum(axis=1).mean()))
+        scatter = float(np.sqrt(((xy - tc[:, None] * v) ** 2).sum(axis=1).sum() / n))
         far = math.hypot(pts[-1, 1] - self._origin[0], pts[-1, 2] - self._origin[1])
         need = max(lc.motion_min_travel_m, lc.motion_travel_per_m * far)   # range noise grows
         if travel < need or travel < lc.motion_scatter_factor * scatter:
@@ -249,9 +257,7 @@ class Tracker:
         if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
                 or structure or not self._shows_motion(t, vx, vy, stamp)):
             vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
-        P = t.kf.P
-        order = [0, 2, 1, 3]  # filterpy's [x, vx, y, vy] → the message's [x, y, vx, vy]
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),
                      radius=float(t.radius), radius_var=float(t.radius_var),
-                     covariance=P[np.ix_(order, order)].copy(), age=float(stamp - t.born),
+                     covariance=t.kf.P[_ORDER], age=float(stamp - t.born),
                      hits=t.hits, confirmed=t.confirmed, structure=structure)
