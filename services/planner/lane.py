@@ -478,9 +478,9 @@ class LaneShift:
         if not near or not p.paces_mps:
             return None
         arc = _arc(pts[None]) if arc is None else arc[None]
+        walks = self._walks(pts[None], near, (0.0,), along if turns else None)   # at every pace
         for pace in sorted(p.paces_mps, reverse=True):
-            if self._people_margin(pts[None], near, speed=pace, along=along if turns else None,
-                                   arc=arc)[0] >= 0.0:
+            if self._people_margin(pts[None], near, speed=pace, arc=arc, walks=walks)[0] >= 0.0:
                 return float(pace)
         slowest = float(min(p.paces_mps))
         if p.wait_for_crossers:
@@ -492,17 +492,37 @@ class LaneShift:
         return slowest
 
     def _people_margin(self, pts, tracks, speed: float | None = None,
-                       starts=(0.0,), along=None, arc=None) -> np.ndarray:
+                       starts=(0.0,), along=None, arc=None, walks=None) -> np.ndarray:
         """Per candidate (C×N×2, ``arc`` along it, made here if not given): the least room to
         any person when the robot passes each point, driving along it at ``speed`` (default
         plan_speed_mps); each person walks from now, or standing until each of ``starts`` (s)
         and walking from then. With ``along`` (the path's direction), someone walking towards
         the robot may also turn towards the path by each of ``turn_deg``, now or at each of
-        ``turn_starts_s``."""
+        ``turn_starts_s``. ``walks``: :meth:`_walks` of the same, made once for several
+        speeds."""
         p = self.p
         arc = _arc(pts) if arc is None else arc
         times = arc / float(speed or p.plan_speed_mps)           # C×N, ± the offsets
-        rows, paths, path_need = [], [], []
+        rows, followed = self._walks(pts, tracks, starts, along) if walks is None else walks
+        paths, path_need = [], []
+        for tr, need in followed:
+            for walk in self._follow(tr, times):
+                paths.append(walk)
+                path_need.append(need)
+        worst = np.full(len(pts), np.inf)
+        if rows is not None:
+            _room_along_walks(pts, times, self._offsets, rows, worst)
+        if paths:
+            _room_along_paths(pts, np.array([w[0] for w in paths]), np.array([w[1] for w in paths]),
+                              np.array(path_need), worst)
+        return worst
+
+    def _walks(self, pts, tracks, starts, along) -> tuple[np.ndarray | None, list]:
+        """What :meth:`_people_margin` walks everyone along whatever the robot's speed: the
+        rows of :func:`_room_along_walks` (None for none), and those walking, with what they
+        need, to be followed round the path's bends at the speed's times."""
+        p = self.p
+        rows, followed = [], []
         for tr in tracks:
             moving = math.hypot(tr.vx, tr.vy) >= p.moving_speed_mps
             vx, vy = (tr.vx, tr.vy) if moving else (0.0, 0.0)
@@ -512,16 +532,8 @@ class LaneShift:
                 rows += [(tr.x, tr.y, vx, vy, tx, ty, start, need)
                          for tx, ty in self._turns(tr, pts[0, 0], along) for start in p.turn_starts_s]
             if moving and tuple(starts) == (0.0,):
-                for walk in self._follow(tr, times):
-                    paths.append(walk)
-                    path_need.append(need)
-        worst = np.full(len(pts), np.inf)
-        if rows:
-            _room_along_walks(pts, times, self._offsets, np.array(rows, dtype=np.float64), worst)
-        if paths:
-            _room_along_paths(pts, np.array([w[0] for w in paths]), np.array([w[1] for w in paths]),
-                              np.array(path_need), worst)
-        return worst
+                followed.append((tr, need))
+        return (np.array(rows, dtype=np.float64) if rows else None), followed
 
     def _follow(self, tr, times) -> list[tuple[np.ndarray, np.ndarray]]:
         """Someone walking down the path towards the robot (within ``follow_deg`` of head on,
