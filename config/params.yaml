@@ -169,6 +169,9 @@ planner:
     follow_deg: 30.0              # someone walking down the path towards the robot, this near
     follow_lateral_m: 1.0         # head on and this near it, may follow it round its bends
     wait_for_crossers: false      # someone crossing met even at the slowest pace: pace 0, wait
+    refuge_horizon_s: 4.0         # not yet on its side, and standing still would be met by someone
+                                  # walking within this long: the fastest pace (waiting is no
+                                  # refuge); 0: never
   dwa:                            # baseline, tuned on `static`, then frozen
     window_s: 0.25                # the dynamic window: what the accelerations reach in this time
     v_samples: 11

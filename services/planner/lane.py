@@ -18,6 +18,8 @@ fastest of ``paces_mps`` at which the chosen path meets nobody, crossers include
 cycle's speed, so the robot slows for someone who will cross its path 4 s from now, before the
 2.5 s horizon could see them; with ``wait_for_crossers``, a crosser met even at the slowest pace
 makes it 0: the robot waits (and the planner may back off) instead of creeping into them.
+But not on its way to a side where someone walking along the path would meet it standing
+(within ``refuge_horizon_s``): there waiting is no refuge, and the pace is the fastest.
 Someone walking down the path towards the robot is also predicted following it round its bends
 (``follow_deg``, ``follow_lateral_m``): a constant velocity says that one coming round a corner
 walks on into the wall, and the robot meets them on the wrong side. Like
@@ -36,6 +38,7 @@ NEAR_EXTRA_M = 4.0   # people this far beyond the look-ahead may still walk into
 WALK_ON_STARTS_S = (0.0, 1.0, 2.0, 3.0, 4.0)   # when someone standing may walk on (resume.py)
 SETTLED_M = 0.3      # the robot this near the side chosen is on it
 WALL_M = 1.0         # structure this long along the path bounds the passage it runs in
+REFUGE_STEP_S = 0.2  # how finely standing still is judged over refuge_horizon_s
 
 
 def _along(tr, x: float, y: float, along: np.ndarray) -> tuple[float, float]:
@@ -409,6 +412,12 @@ class LaneShift:
         else:
             self.pace = self._pace(chosen, [*tracks, *walking_on], x, y, along, settled,
                                    crossers=crossing, arc=arc_chosen)
+        if (not settled and self.pace is not None and self.pace < max(p.paces_mps)
+                and self._standing_met(x, y, near)):
+            # not on its side yet, and someone walking along the path would meet the robot
+            # standing where it is: waiting (or crawling) for a crosser is no refuge; it gets
+            # to its side at the fastest pace (the planner's critic sees the crosser too)
+            self.pace = float(max(p.paces_mps))
         full = self.offset + (e0 - self.offset) * np.clip(1.0 - s / ramp[best], 0.0, 1.0)
         out = np.array(ahead, dtype=np.float32, copy=True)
         out[:, :2] = xy + full[:, None] * normal
@@ -434,6 +443,21 @@ class LaneShift:
             people = np.minimum(people, self._people_margin(pts, walking_on, speed, starts=WALK_ON_STARTS_S,
                                                             arc=arc))
         return people
+
+    def _standing_met(self, x: float, y: float, tracks) -> bool:
+        """Whether someone walking, of ``tracks``, comes within what they need (as the sides
+        are judged) of the robot standing at (x, y) over the next ``refuge_horizon_s``."""
+        p = self.p
+        walking = [t for t in tracks if math.hypot(t.vx, t.vy) >= p.moving_speed_mps]
+        if p.refuge_horizon_s <= 0.0 or not walking:
+            return False
+        n = max(int(math.ceil(p.refuge_horizon_s / REFUGE_STEP_S)), 1) + 1
+        pts = np.empty((1, n, 2))
+        pts[0, :, 0], pts[0, :, 1] = x, y
+        rows, _ = self._walks(pts, walking, (0.0,), None)
+        worst = np.full(1, np.inf)
+        _room_along_walks(pts, np.linspace(0.0, p.refuge_horizon_s, n)[None], self._offsets, rows, worst)
+        return bool(worst[0] < 0.0)
 
     def _crossing(self, tr, xy, h) -> bool:
         """Someone walking across the path (faster sideways than along it, at the path point

@@ -98,6 +98,8 @@ class LaneParams:
     follow_deg: float = param(30.0, ge=0.0, le=90.0)  # walking this near head-on down the path,
     follow_lateral_m: float = param(1.0, ge=0.0)      # this near it: they may follow its bends
     wait_for_crossers: bool = param(False)            # a crosser met at the slowest pace: pace 0
+    refuge_horizon_s: float = param(4.0, ge=0.0)      # not on its side, and standing would be met by
+                                                      # someone walking within this: the fastest pace (0: never)
 
     def __post_init__(self):
         bad = [v for v in self.paces_mps if not (math.isfinite(v) and v > 0.0)]

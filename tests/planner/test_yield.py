@@ -311,6 +311,28 @@ def test_a_line_walking_across_the_path_met_even_at_the_slowest_pace_is_waited_f
     assert la.offset != 0.0 and la.pace is not None and la.pace > 0.0
 
 
+def test_a_crosser_is_not_waited_for_where_a_group_would_walk_into_the_robot_waiting():
+    # four abreast walking at the robot, someone crossing towards the side it steps to (a dev
+    # probe of `mixed`: a group and crossers): waiting for the crosser left the robot standing
+    # in the group's way. Not yet on its side, where standing would be met, it waits for no
+    # one; once there, the crosser is waited for again
+    group = [Track(id=i, x=6.0, y=y, vx=-1.2, vy=0.0, radius=0.27, confirmed=True)
+             for i, y in enumerate([-1.2, -0.4, 0.4, 1.2])]
+    crosser = [Track(id=9, x=4.0, y=2.5, vx=-0.7, vy=-0.9, radius=0.25, confirmed=True)]
+    waits = lane(wait_for_crossers=True, refuge_horizon_s=0.0)
+    shift(waits, group + crosser)
+    assert waits.offset < -2.0 and waits.pace == 0.0, "the old rule: stand in the group's way"
+    ls = lane(wait_for_crossers=True)
+    shift(ls, group + crosser)
+    assert ls.offset == waits.offset and ls.pace == 0.8, "to its side at the fastest pace"
+    shift(ls, group + crosser, pose=(0.0, ls.offset))
+    assert ls.pace == 0.0, "on its side, out of the group's way: the crosser is waited for"
+    assert not ls._standing_met(0.0, -2.4, group) and ls._standing_met(0.0, 0.0, group)
+    # someone standing never makes waiting unsafe: they do not walk into the robot
+    standing = [Track(id=1, x=0.3, y=0.0, vx=0.0, vy=0.0, radius=0.25, confirmed=True)]
+    assert not ls._standing_met(0.0, 0.0, standing)
+
+
 def test_a_walker_coming_down_a_corridor_is_made_room_for_at_speed():
     # a corridor 2.0 m wide, someone walking down its middle towards the robot: no side leaves
     # a walker's full clearance. Creeping to the side at the slowest pace met them in the
