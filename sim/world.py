@@ -145,12 +145,20 @@ class World:
         return float((vx * nx + vy * ny) / norm)
 
     def step(self, v_cmd: float, w_cmd: float, dt: float, ped_rng: np.random.Generator,
-             quick_stop: bool = False) -> None:
+             quick_stop: bool = False, place=None) -> None:
+        """One step: the robot driven by the command, or put at ``place`` (x, y, θ, v, w: a
+        recorded run's state, ``dompi bench replay``); the people walk; contact is checked."""
         r, fp = self.robot, self.footprint
         body = (r.x, r.y, r.theta, r.v, fp.half_length, fp.half_width)  # before it moves: both see t
-        self.robot.step(v_cmd, w_cmd, dt, quick_stop)
+        if place is None:
+            self.robot.step(v_cmd, w_cmd, dt, quick_stop)
+        else:
+            r.x, r.y, r.theta, r.v, r.w = (float(a) for a in place)
         self.crowd.step(self.t, dt, ped_rng, body, self.static.box_edges)
         self.t += dt
+        self._check_contact()
+
+    def _check_contact(self) -> None:
         self.ped_gaps = self.pedestrian_gaps()
         self.static_clearance = self.static.clearance(*self.robot.pose, self.footprint)
         if not self.collided:

@@ -361,7 +361,7 @@ def _benches(sub) -> None:
     bench = sub.add_parser("bench", help="benchmarks (print a table, write JSON)",
                            description="Benchmarks. Each prints a table and can write JSON.")
     bsub = bench.add_subparsers(dest="bench", metavar="BENCH", required=True)
-    for add in (_bench_bus, _bench_scenarios, _bench_encounters, _bench_live, _bench_table,
+    for add in (_bench_bus, _bench_scenarios, _bench_encounters, _bench_live, _bench_replay, _bench_table,
                 _bench_planner, _bench_tracker, _bench_pipeline, _bench_safety, _bench_lidar,
                 _bench_sim):
         add(bsub)
@@ -480,6 +480,31 @@ def _bench_live(bsub) -> None:
     p.add_argument("--no-plot", action="store_true", help="no figure")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_call("sim.bench.live", absolute=True))
+
+
+def _bench_replay(bsub) -> None:
+    """`dompi bench replay`."""
+    p = bsub.add_parser("replay", help="a live run replayed to a time, then the planner drives (lockstep)",
+                        description="Replay a live episode's run directory (dompi bench live "
+                                    "--run-dir, or a temp dir it names) in the lockstep simulator: "
+                                    "the same drawing, the robot made to follow the live trail "
+                                    "(truth.npz) until each time T while the tracker, planner and "
+                                    "safety layer see it all and decide unheeded; from T on the "
+                                    "planner drives. One row per T: which state of the live robot "
+                                    "decides the outcome, as a repeatable episode to trace.")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a live episode's run directory")
+    p.add_argument("--until", nargs="+", type=_within(0.0, 3600.0, "s"), required=True, metavar="T",
+                   help="replay the live trail to these times (s of sim time), one episode each")
+    p.add_argument("--scenario", help="default: from RUN_DIR's name (<scenario>-<seed>-<run>)")
+    p.add_argument("--seed", type=int, help="batch seed (default: from RUN_DIR's name)")
+    p.add_argument("--run", type=int, help="run (default: from RUN_DIR's name)")
+    p.add_argument("--planner", help="default: the service's (planner.service.variant)")
+    p.add_argument("--tracks", default="tracker", choices=["tracker", "truth", "none"],
+                   help="the tracker on the simulated scan (default), or ground truth")
+    p.add_argument("--map", default="off", choices=["on", "off"],
+                   help="off (default): no map, as live; on: the building's map, as the lockstep bench")
+    p.add_argument("--out", help="write OUT.md and OUT.json (path without extension)")
+    p.set_defaults(func=_call("sim.bench.replay", absolute=True))
 
 
 def _bench_table(bsub) -> None:

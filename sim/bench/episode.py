@@ -44,7 +44,7 @@ class _Run:
     None) and random streams."""
 
     def __init__(self, episode: Episode, world: World, planner, tracks, lidar: LidarModel,
-                 lidar_rng, ped_rng, cfg: SimConfig, safety=None):
+                 lidar_rng, ped_rng, cfg: SimConfig, safety=None, known_map: bool = True):
         self.episode, self.world, self.planner, self.tracks = episode, world, planner, tracks
         self.safety = safety
         self.decision = None
@@ -55,7 +55,8 @@ class _Run:
         self.planner_s: list[float] = []
         self.goal = Goal(x=episode.goal[0], y=episode.goal[1], theta=episode.goal[2],
                          tolerance=episode.goal_tolerance_m)
-        self.static_map = episode.static.occupancy_grid(0.05)
+        self.known_map = known_map
+        self.static_map = episode.static.occupancy_grid(0.05) if known_map else None
 
     def take_scan(self) -> np.ndarray:
         self.scan, hits = self.lidar.scan(self.world, self.lidar_rng, stamp=self.world.t)
@@ -86,9 +87,9 @@ class _Run:
         d = self.decision = self.safety.limit(cmd.v, cmd.w, self.world.t, r.pose, (r.v, r.w))
         return Command(d.v, d.w, {**cmd.info, "safety": d.action})
 
-    def advance(self, cmd: Command) -> None:
+    def advance(self, cmd: Command, place=None) -> None:
         quick_stop = self.decision is not None and self.decision.quick_stop
-        self.world.step(cmd.v, cmd.w, self.cfg.control_dt_s, self.ped_rng, quick_stop)
+        self.world.step(cmd.v, cmd.w, self.cfg.control_dt_s, self.ped_rng, quick_stop, place)
 
     def fork_without_pedestrians(self, lidar_state: dict) -> "_Run":
         """The counterfactual: this run's state as it was before the current scan, minus people."""
@@ -101,7 +102,7 @@ class _Run:
         lidar_rng.bit_generator.state = lidar_state
         branch = _Run(self.episode, world, copy.deepcopy(self.planner),
                       copy.deepcopy(self.tracks), self.lidar, lidar_rng, self.ped_rng, self.cfg,
-                      copy.deepcopy(self.safety))
+                      copy.deepcopy(self.safety), self.known_map)
         branch.scan, branch.scan_pose = self.scan, self.scan_pose
         branch.current_tracks = list(self.current_tracks)
         return branch
@@ -127,12 +128,15 @@ def make_safety(params, cfg: SimConfig):
 
 def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
                 cfg: SimConfig | None = None, record: bool = True, observer=None,
-                safety=None) -> EpisodeResult:
+                safety=None, known_map: bool = True, follow=None) -> EpisodeResult:
     """Run one episode to success, collision or timeout; returns its metrics (see metrics.py).
     ``record`` keeps the pedestrians' positions at every step, for plots; ``observer(world,
     scan, tracks, planner, cmd)``, if given, sees every step before the world advances;
     ``safety`` (``SafetyParams``, or None for none) puts the safety layer between the planner
-    and the robot."""
+    and the robot; ``known_map`` False gives the planner no map (live, the robot has none);
+    ``follow(t)``, if given, is a recorded run's robot state (x, y, θ, v, w) at time t, or None
+    from when the planner drives: until then the robot moves as recorded while the planner,
+    tracker and safety layer see everything and decide, unheeded (``dompi bench replay``)."""
     cfg = cfg or SimConfig()
     wall0 = time.perf_counter()
     fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
@@ -142,7 +146,7 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
     planner.reset(stream(seed, run, "planner"))
     main = _Run(episode, world, planner, tracks, lidar, stream(seed, run, "lidar"),
                 stream(seed, run, "pedestrians"), cfg,
-                None if safety is None else make_safety(safety, cfg))
+                None if safety is None else make_safety(safety, cfg), known_map)
 
     dt = cfg.control_dt_s
     scan_every = max(1, round(lidar.period_s / dt))
@@ -180,7 +184,7 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
         rec.step(world, cmd, main.decision)
         if observer is not None:
             observer(world, main.scan, main.current_tracks, planner, cmd)
-        main.advance(cmd)
+        main.advance(cmd, follow(world.t + dt) if follow is not None else None)
         rec.after_step(world)
         if world.collided:
             outcome = "collision"

@@ -71,26 +71,32 @@ class NoTracks:
 
 
 class TrackerTracks:
-    """The real tracker (services/tracker) on the simulated scan, with the episode's static map."""
+    """The real tracker (services/tracker) on the simulated scan, with the episode's static map
+    (or none, as live: ``known_map`` False)."""
 
     name = "tracker"
 
-    def __init__(self):
+    def __init__(self, known_map: bool = True):
         self._tracker = None
+        self.known_map = known_map
 
     def update(self, scan, hit_codes, world) -> list[Track]:
         if self._tracker is None:
             from services.tracker.tracker import Tracker
 
-            self._tracker = Tracker(static_map=world.static.occupancy_grid(0.05))
+            grid = world.static.occupancy_grid(0.05) if self.known_map else None
+            self._tracker = Tracker(static_map=grid)
         return self._tracker.update(scan, world.robot.pose, scan.stamp)
 
 
 TRACK_SOURCES = {"truth": TruthTracks, "none": NoTracks, "tracker": TrackerTracks}
 
 
-def make_tracks(name: str):
+def make_tracks(name: str, known_map: bool = True):
+    """A track source by name; ``known_map`` False: the tracker has no map (truth and none
+    need none)."""
     try:
-        return TRACK_SOURCES[name]()
+        source = TRACK_SOURCES[name]
     except KeyError:
         raise UserError(f"unknown track source {name!r} (known: {', '.join(TRACK_SOURCES)})") from None
+    return source(known_map) if source is TrackerTracks else source()

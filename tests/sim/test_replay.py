@@ -1,0 +1,84 @@
+"""`dompi bench replay`: a recorded run's trail replayed to a time T, then the planner drives."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dompi.errors import UserError
+from sim.bench import replay as R
+from sim.bench.batch import _config, _safety_params, scenario_episode
+from sim.bench.encounters import default_planner
+from sim.bench.episode import run_episode
+from sim.bench.registry import make_planner, make_tracks
+from sim.encounters import key
+
+SCENARIO, SEED, RUN = key("crossing"), 0, 1      # a dev drawing: someone crosses the route
+
+
+def _lockstep():
+    """The drawing's own lockstep run, with the map, as the replay's reference."""
+    p = make_planner(default_planner())
+    try:
+        return run_episode(scenario_episode(SCENARIO, SEED, RUN), p, make_tracks("tracker"), RUN,
+                           SEED, _config(), safety=_safety_params())
+    finally:
+        p.close()
+
+
+def _run_dir(tmp_path, trail):
+    d = tmp_path / f"{SCENARIO}-{SEED}-{RUN}"
+    d.mkdir()
+    np.savez(d / "truth.npz", trail=trail, people=np.zeros((len(trail), 0, 5)))
+    return d
+
+
+def test_a_run_replayed_along_its_own_trail_repeats_it_bit_for_bit(tmp_path):
+    # the tracker, planner and safety layer saw the same scans while the robot followed the
+    # trail, so from T on they decide as they did: the same episode, step for step
+    ref = _lockstep()
+    assert ref.outcome == "success"
+    run_dir = _run_dir(tmp_path, ref.trajectory[:, :6])
+    half = float(ref.trajectory[len(ref.trajectory) // 2, 0])
+    got = R.replay(run_dir, half, SCENARIO, SEED, RUN, known_map=True)
+    assert got.outcome == ref.outcome and got.min_ped_gap_m == ref.min_ped_gap_m
+    np.testing.assert_array_equal(got.trajectory, ref.trajectory)
+
+
+def test_the_robot_follows_the_trail_until_t_and_the_planner_drives_after_it(tmp_path):
+    # a trail that stands at the start for 2 s: replayed to 1.5 s the robot stands that long
+    # (the planner wanted to go: its commands were not applied), then drives off
+    t = np.arange(0.0, 2.0001, 0.05)
+    trail = np.zeros((len(t), 6))
+    trail[:, 0] = t
+    got = R.replay(_run_dir(tmp_path, trail), 1.5, SCENARIO, SEED, RUN, known_map=False)
+    tr = got.trajectory
+    held = tr[tr[:, 0] <= 1.5 + 1e-9]
+    assert (held[:, 1:6] == 0.0).all()
+    assert (held[5:, 6] > 0.05).any(), "the planner asked for nothing to be held back from"
+    after = tr[tr[:, 0] > 1.5 + 1e-9]
+    assert after[:, 1].max() > 1.0
+
+
+def test_a_run_dir_without_a_trail_or_a_readable_name_is_refused(tmp_path):
+    d = tmp_path / "not-a-run"
+    d.mkdir()
+    with pytest.raises(UserError, match="truth.npz"):
+        R.load_trail(d)
+    with pytest.raises(UserError, match="give --scenario"):
+        R.drawing(d, None, None, None)
+    assert R.drawing(tmp_path / "encounter:mixed-1000000-4", None, None, None) == \
+        ("encounter:mixed", 1000000, 4)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    trail = np.zeros((3, 6))
+    trail[:, 0] = [0.0, 0.1, 0.05]
+    np.savez(bad / "truth.npz", trail=trail)
+    with pytest.raises(UserError, match="back in time"):
+        R.load_trail(bad)
+    out = subprocess.run([sys.executable, "-m", "dompi", "bench", "replay", str(d), "--until", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0 and "give --scenario" in out.stderr
