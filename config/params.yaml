@@ -164,6 +164,8 @@ planner:
     static_clearance_m: 0.10
     travel_cost: 0.5              # per m the robot must move sideways to a side
     switch_cost: 0.3              # per m the chosen side moves from last cycle's
+    turn_rate_rps: 1.0            # a side's travel counts turning to face it at this rate (the
+                                  # robot's w_max), as plan_speed_mps × the turn's time; 0: not
     turn_deg: [45.0, 90.0]        # for the pace: someone walking towards the robot may turn this far
     turn_starts_s: [0.0, 1.0, 2.0, 3.0]   # towards the path, now or this many seconds from now
     follow_deg: 30.0              # someone walking down the path towards the robot, this near

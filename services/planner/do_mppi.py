@@ -206,7 +206,7 @@ class MPPIPlanner:
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
             # the path beyond the look-ahead too: where people further along it walk
             ahead = self._window.ahead(int(self.lane.reach_m / self.params.path.spacing_m) + 1)
-            window = self.lane.shift(ahead, (x, y), obs.tracks, self.costmap.distance,
+            window = self.lane.shift(ahead, (x, y, th), obs.tracks, self.costmap.distance,
                                      self.costmap.origin, self.costmap.res,
                                      walking_on=walking_on)[:len(window)]
             v_cap = self.lane.pace

@@ -332,6 +332,7 @@ class LaneShift:
     def shift(self, ahead: np.ndarray, pose, tracks, distance, origin, resolution,
               walking_on=()) -> np.ndarray:
         """The path ahead (N×3, from the point nearest the robot), shifted; same shape.
+        ``pose``: (x, y), or (x, y, θ) for the heading to count in reaching a side.
         ``walking_on``: people standing who may walk on (resume.py), as if they did; they
         choose the side even when their walk would cross the path: pass behind them."""
         p = self.p
@@ -382,7 +383,15 @@ class LaneShift:
         if not squeeze:
             # what a side costs: how far it is from the path, how far the robot must go to
             # get there, and (a little) leaving the side chosen last cycle
-            cost = np.abs(offsets) + p.travel_cost * np.abs(offsets - e0) + switch
+            travel = np.abs(offsets - e0)
+            if p.turn_rate_rps > 0.0 and len(pose) > 2:
+                # a side the robot faces is nearer than one it must first turn round to: it
+                # heads along the side's ramp to get there (a robot turned towards one side as
+                # the other became the nearer was turned round, and lost the time it had)
+                d = np.arctan2(offsets - e0, ramp) - (float(pose[2]) - h[0])
+                turn = np.abs(np.arctan2(np.sin(d), np.cos(d)))
+                travel = travel + p.plan_speed_mps * turn / p.turn_rate_rps
+            cost = np.abs(offsets) + p.travel_cost * travel + switch
             best = int(np.argmin(np.where(free, cost, np.inf)))
         elif (static >= 0.0).any():
             # no way round with the full clearance: the most room to people where the map

@@ -93,6 +93,9 @@ class LaneParams:
     static_clearance_m: float = param(0.10, ge=0.0)
     travel_cost: float = param(0.5, ge=0.0)           # per metre the robot must move sideways
     switch_cost: float = param(0.3, ge=0.0)           # per metre the chosen offset moves
+    turn_rate_rps: float = param(0.0, ge=0.0)         # a side's travel counts the turn to face its
+                                                      # ramp at this rate, as plan_speed_mps × that
+                                                      # time (0: the robot's heading is not counted)
     turn_deg: list[float] = param([45.0, 90.0])       # someone walking towards the robot may turn so
     turn_starts_s: list[float] = param([0.0, 1.0, 2.0, 3.0])   # far towards the path, then
     follow_deg: float = param(30.0, ge=0.0, le=90.0)  # walking this near head-on down the path,

@@ -136,6 +136,21 @@ def test_a_person_walking_down_the_path_moves_it_to_one_side_a_group_further():
     assert lg.last_margin.max() >= 0.0
 
 
+def test_the_side_the_robot_faces_is_nearer_than_the_one_it_must_turn_round_to():
+    # someone walking down the middle of the path: either side is as near. A robot turned
+    # towards one (live, it had turned towards a side that was the nearer a moment before) goes
+    # that way instead of turning round first; with the heading not counted, both go the same way
+    walker = [Track(id=1, x=5.0, y=0.0, vx=-1.0, vy=0.0, radius=0.25, confirmed=True)]
+    facing_left, facing_right = lane(turn_rate_rps=1.0), lane(turn_rate_rps=1.0)
+    shift(facing_left, walker, pose=(0.0, 0.0, 1.0))
+    shift(facing_right, walker, pose=(0.0, 0.0, -1.0))
+    assert facing_left.offset >= 0.5 and facing_right.offset <= -0.5
+    blind = [lane(turn_rate_rps=0.0), lane(turn_rate_rps=0.0)]
+    shift(blind[0], walker, pose=(0.0, 0.0, 1.0))
+    shift(blind[1], walker, pose=(0.0, 0.0, -1.0))
+    assert blind[0].offset == blind[1].offset and abs(blind[0].offset) >= 0.5
+
+
 def test_a_group_too_near_to_go_round_gently_is_stepped_round_steeply_and_at_speed():
     # five abreast, 4.8 m wide, 8 m ahead at 1 m/s (the dev split's `group` runs): ramped out
     # at one metre sideways per metre, the path crosses the outer one's line as they arrive;
