@@ -48,6 +48,20 @@ def load_trail(run_dir: Path) -> np.ndarray:
     return trail[:, :6]
 
 
+def to_world(trail: np.ndarray, start) -> np.ndarray:
+    """The trail as the sim records it (``sim/truth`` is in odom: the robot's start pose is its
+    origin) in the world's frame, as the lockstep simulator runs; v and w are the body's."""
+    x0, y0, th0 = start
+    if (x0, y0, th0) == (0.0, 0.0, 0.0):
+        return trail                       # bit for bit, not rotated by zero
+    c, s = math.cos(th0), math.sin(th0)
+    out = trail.copy()
+    out[:, 1] = x0 + c * trail[:, 1] - s * trail[:, 2]
+    out[:, 2] = y0 + s * trail[:, 1] + c * trail[:, 2]
+    out[:, 3] = trail[:, 3] + th0
+    return out
+
+
 def follower(trail: np.ndarray, until_s: float):
     """``follow(t)`` for run_episode: the trail's state at t (linear between samples, the
     heading unwrapped), until ``until_s``; None after it."""
@@ -79,8 +93,8 @@ def replay(run_dir: Path, until_s: float, scenario: str, seed: int, run: int,
            planner: str | None = None, known_map: bool = False, tracks: str = "tracker"):
     """One lockstep episode of (scenario, seed, run) whose robot follows the live trail until
     ``until_s``; its EpisodeResult (trajectory kept)."""
-    trail = load_trail(run_dir)
     episode = scenario_episode(scenario, seed, run)
+    trail = to_world(load_trail(run_dir), episode.start)
     name = planner or default_planner()
     p = make_planner(name)
     try:

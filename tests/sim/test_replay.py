@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -63,6 +64,15 @@ def test_the_robot_follows_the_trail_until_t_and_the_planner_drives_after_it(tmp
     assert after[:, 1].max() > 1.0
 
 
+def test_the_trail_is_taken_from_odom_where_the_sim_records_it_into_the_world():
+    # odom's origin is the robot's start pose: 1 m ahead of a start at (2, 3) facing +y is (2, 4)
+    odom = np.array([[0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.5, 0.3, 0.1]])
+    world = R.to_world(odom, (2.0, 3.0, math.pi / 2))
+    np.testing.assert_allclose(world[:, 1:4], [[2.0, 3.0, math.pi / 2], [2.0, 4.0, math.pi / 2 + 0.5]],
+                               atol=1e-12)
+    np.testing.assert_array_equal(world[:, [0, 4, 5]], odom[:, [0, 4, 5]])
+
+
 def test_a_run_dir_without_a_trail_or_a_readable_name_is_refused(tmp_path):
     d = tmp_path / "not-a-run"
     d.mkdir()
@@ -82,3 +92,4 @@ def test_a_run_dir_without_a_trail_or_a_readable_name_is_refused(tmp_path):
     out = subprocess.run([sys.executable, "-m", "dompi", "bench", "replay", str(d), "--until", "1"],
                          capture_output=True, text=True, timeout=120)
     assert out.returncode != 0 and "give --scenario" in out.stderr
+
