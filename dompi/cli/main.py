@@ -499,8 +499,9 @@ def _bench_replay(bsub) -> None:
     p.add_argument("--seed", type=int, help="batch seed (default: from RUN_DIR's name)")
     p.add_argument("--run", type=int, help="run (default: from RUN_DIR's name)")
     p.add_argument("--planner", help="default: the service's (planner.service.variant)")
-    p.add_argument("--tracks", default="tracker", choices=["tracker", "truth", "none"],
-                   help="the tracker on the simulated scan (default), or ground truth")
+    p.add_argument("--tracks", default="tracker", choices=["tracker", "live", "truth", "none"],
+                   help="the tracker on the lockstep's scans (default); live: the tracks the live "
+                        "stack had, as they arrived (RUN_DIR/tracks.npz); or ground truth")
     p.add_argument("--map", default="off", choices=["on", "off"],
                    help="off (default): no map, as live; on: the building's map, as the lockstep bench")
     p.add_argument("--out", help="write OUT.md and OUT.json (path without extension)")

@@ -5,14 +5,30 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..geometry import rect_circle_distance
-from ..msgs import SAFETY_LIMITING, BaseState, CmdVel, Goal, LocalPlan, Odometry, Safety, SimTruth
+from ..msgs import SAFETY_LIMITING, BaseState, CmdVel, Goal, LocalPlan, Odometry, Safety, SimTruth, Tracks
 from ..node import Node
 from ..planning import Status
+
+
+TRACKS_KEPT = 36000   # tracks messages kept for the run directory: an hour at the scan rate
+
+# a track as one row of tracks.npz (track_rows): these columns, then its covariance's 16
+TRACK_COLUMNS = ("id", "x", "y", "vx", "vy", "radius", "confirmed", "structure", "hits", "age")
+
+
+def track_rows(tracks) -> np.ndarray:
+    """Tracks as rows (N×26): TRACK_COLUMNS, then the row-major 4×4 covariance."""
+    out = np.empty((len(tracks), len(TRACK_COLUMNS) + 16))
+    for i, t in enumerate(tracks):
+        out[i, :10] = (t.id, t.x, t.y, t.vx, t.vy, t.radius, t.confirmed, t.structure, t.hits, t.age)
+        out[i, 10:] = np.asarray(t.covariance, dtype=np.float64).reshape(16)
+    return out
 
 
 @dataclass
@@ -34,7 +50,9 @@ class Seen:
     nearest_m: float = math.inf
     path_m: float = 0.0         # distance the robot travelled (ground truth)
     trail: list = field(default_factory=list)    # (sim time, x, y, θ, v, w) per truth message
+    trail_at: list = field(default_factory=list)  # when each arrived (monotonic)
     people: list = field(default_factory=list)   # their P×5 at each
+    tracks: deque = field(default_factory=lambda: deque(maxlen=TRACKS_KEPT))  # (monotonic, rows)
     goals: list = field(default_factory=list)    # Goal messages heard, not yet taken
 
 
@@ -53,6 +71,7 @@ class Monitor:
         node.subscribe("base/state", BaseState, self.on_base, depth=4)
         node.subscribe("safety", Safety, self.on_safety, depth=8)
         node.subscribe("goal", Goal, self.seen.goals.append, depth=16)
+        node.subscribe("tracks", Tracks, self.on_tracks, depth=16)
 
     def on_odom(self, m: Odometry) -> None:
         self.seen.odom, self.seen.odom_at = m, time.monotonic()
@@ -64,12 +83,17 @@ class Monitor:
         s.truth = m
         s.collided |= m.collision
         s.trail.append((m.sim_time, m.x, m.y, m.theta, m.v, m.w))
+        s.trail_at.append(time.monotonic())
         s.people.append(m.pedestrians)
         if len(m.pedestrians):
             p = m.pedestrians
             gaps = rect_circle_distance(m.x, m.y, m.theta, self.half[0], self.half[1], p[:, 0], p[:, 1], p[:, 4])
             s.nearest_m = float(np.min(gaps))
             s.min_gap_m = min(s.min_gap_m, s.nearest_m)
+
+    def on_tracks(self, m: Tracks) -> None:
+        # when they reached the bus's far side, as the planner would have them (dompi bench replay)
+        self.seen.tracks.append((time.monotonic(), track_rows(m.tracks)))
 
     def on_cmd(self, m: CmdVel) -> None:
         self.seen.cmd, self.seen.cmd_at = m, time.monotonic()

@@ -281,7 +281,8 @@ def _planner_cycles(node, stack) -> dict | None:
 
 
 def _save_trail(path: Path, seen) -> None:
-    """The ground truth as the run went (sim only), for benches and figures."""
+    """The ground truth as the run went (sim only), for benches and figures; beside it
+    (tracks.npz) the tracks as they arrived, on the sim's clock, for ``dompi bench replay``."""
     if not seen.trail:
         return
     import numpy as np
@@ -289,6 +290,15 @@ def _save_trail(path: Path, seen) -> None:
     same = len({p.shape for p in people}) == 1
     np.savez_compressed(path, trail=np.array(seen.trail, float),
                         people=np.stack(people) if same else np.zeros((0, 0, 5)))
+    tracks = list(seen.tracks)
+    if tracks and len(seen.trail_at) >= 2:
+        from .monitor import TRACK_COLUMNS
+        at = np.array([a for a, _ in tracks])
+        sim_t = np.interp(at, np.array(seen.trail_at), np.array(seen.trail, float)[:, 0])
+        np.savez_compressed(path.with_name("tracks.npz"), sim_time=sim_t,
+                            counts=np.array([len(r) for _, r in tracks]),
+                            rows=np.concatenate([r for _, r in tracks]),
+                            columns=np.array(TRACK_COLUMNS))
 
 
 def run(args) -> int:

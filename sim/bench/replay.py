@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from dompi.errors import UserError
+from dompi.launch.monitor import TRACK_COLUMNS
 
 from .batch import _config, _safety_params, scenario_episode
 from .encounters import default_planner
@@ -79,6 +80,46 @@ def follower(trail: np.ndarray, until_s: float):
     return follow
 
 
+class RecordedTracks:
+    """The live tracks (``tracks.npz``, as ``dompi up`` kept them) in place of a tracker: at each
+    scan, the last message that had reached the bus by then, in the world's frame. What the live
+    tracker made of its scans, and when, with the lockstep's planner on it."""
+
+    name = "live"
+
+    def __init__(self, run_dir: Path, start):
+        path = Path(run_dir) / "tracks.npz"
+        try:
+            with np.load(path) as z:
+                self.t, counts, rows, columns = z["sim_time"], z["counts"], z["rows"], tuple(z["columns"])
+        except (OSError, KeyError, ValueError) as exc:
+            raise UserError(f"{path}: no live tracks to replay with ({exc}); a run directory "
+                            "from before dompi up kept them has none: use --tracks tracker") from None
+        if columns != TRACK_COLUMNS or rows.ndim != 2 or rows.shape[1] != len(TRACK_COLUMNS) + 16 \
+                or counts.sum() != len(rows) or not np.isfinite(rows).all():
+            raise UserError(f"{path}: malformed tracks (rows {rows.shape}, {int(counts.sum())} counted)")
+        self.split = np.split(rows, np.cumsum(counts)[:-1])
+        self.x0, self.y0, th0 = start
+        self.c, self.s = math.cos(th0), math.sin(th0)
+
+    def update(self, scan, hit_codes, world) -> list:
+        from dompi.msgs import Track
+
+        i = int(np.searchsorted(self.t, world.t + 1e-9, side="right")) - 1
+        if i < 0:
+            return []
+        c, s = self.c, self.s
+        rot = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, c, -s], [0, 0, s, c]])
+        out = []
+        for r in self.split[i]:
+            cov = rot @ r[10:].reshape(4, 4) @ rot.T
+            out.append(Track(id=int(r[0]), x=self.x0 + c * r[1] - s * r[2], y=self.y0 + s * r[1] + c * r[2],
+                             vx=c * r[3] - s * r[4], vy=s * r[3] + c * r[4], radius=float(r[5]),
+                             confirmed=bool(r[6]), structure=bool(r[7]), hits=int(r[8]),
+                             age=float(r[9]), covariance=cov))
+        return out
+
+
 def drawing(run_dir: Path, scenario: str | None, seed: int | None, run: int | None):
     """(scenario, seed, run) of a live run directory: from its name unless given."""
     m = RUN_DIR_NAME.match(Path(run_dir).name)
@@ -98,7 +139,8 @@ def replay(run_dir: Path, until_s: float, scenario: str, seed: int, run: int,
     name = planner or default_planner()
     p = make_planner(name)
     try:
-        result = run_episode(episode, p, make_tracks(tracks, known_map), run, seed, _config(),
+        source = RecordedTracks(run_dir, episode.start) if tracks == "live" else make_tracks(tracks, known_map)
+        result = run_episode(episode, p, source, run, seed, _config(),
                              safety=_safety_params(), known_map=known_map,
                              follow=follower(trail, until_s))
     finally:

@@ -36,5 +36,19 @@ def test_bench_live_drives_static_to_its_goal_without_a_map_and_puts_lockstep_be
     assert row["live"]["success_pct"] == 100.0 and row["lockstep"]["runs"] == 1
     table = out.with_suffix(".md").read_text()
     assert "| static | **live** | 1 | **100** |" in table and "lockstep (tracker)" in table
-    # the live run's own record: its outcome and the ground truth's trail
-    assert (tmp_path / "runs" / "static-0-0" / "truth.npz").exists()
+    # the live run's own record: its outcome, the ground truth's trail and the tracks as they came
+    run_dir = tmp_path / "runs" / "static-0-0"
+    assert (run_dir / "truth.npz").exists()
+    import numpy as np
+
+    with np.load(run_dir / "tracks.npz") as z:
+        t, counts, rows = z["sim_time"], z["counts"], z["rows"]
+    assert len(t) > 50 and (np.diff(t) >= 0).all() and counts.sum() == len(rows) > 0
+    # replayed in the lockstep simulator to 3 s with the live stack's own tracks, the planner
+    # drives the rest of the way to the goal
+    r = subprocess.run([sys.executable, "-m", "dompi", "bench", "replay", str(run_dir), "--until", "3",
+                        "--tracks", "live", "--out", str(tmp_path / "replay")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    (row,) = json.loads((tmp_path / "replay.json").read_text())["rows"]
+    assert row["outcome"] == "success" and row["robot_at_until"]["x"] > 0.5, row

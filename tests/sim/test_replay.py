@@ -93,3 +93,39 @@ def test_a_run_dir_without_a_trail_or_a_readable_name_is_refused(tmp_path):
                          capture_output=True, text=True, timeout=120)
     assert out.returncode != 0 and "give --scenario" in out.stderr
 
+
+class _Bus:
+    """Stands in for the node: the monitor only registers handlers with it."""
+
+    def watch_liveliness(self, service, on_change):
+        pass
+
+    def subscribe(self, topic, msg_type, handler, depth):
+        pass
+
+
+def test_the_live_tracks_dompi_up_keeps_come_back_when_they_arrived_in_the_world_frame(tmp_path):
+    from types import SimpleNamespace
+
+    from dompi.launch.monitor import Monitor
+    from dompi.launch.up import _save_trail
+    from dompi.msgs import Track, Tracks
+
+    m = Monitor(_Bus(), [], (0.6, 0.5))
+    cov = np.diag([0.01, 0.04, 0.1, 0.2])
+    m.on_tracks(Tracks(tracks=[Track(id=7, x=1.0, y=0.0, vx=1.0, vy=0.0, radius=0.3, confirmed=True,
+                                     hits=5, age=1.5, covariance=cov)]))
+    (_, rows), = m.seen.tracks
+    # the sim's clock ran from 0 to 1 s while the monotonic one went 100 → 101; they came at 100.5
+    s = m.seen
+    s.trail[:], s.trail_at[:] = [(0.0, 0, 0, 0, 0, 0), (1.0, 0, 0, 0, 0, 0)], [100.0, 101.0]
+    s.people[:] = [np.zeros((0, 5))] * 2
+    s.tracks.clear()
+    s.tracks.append((100.5, rows))
+    _save_trail(tmp_path / "truth.npz", s)
+    live = R.RecordedTracks(tmp_path, (2.0, 3.0, math.pi / 2))   # odom's origin: the start pose
+    assert live.update(None, None, SimpleNamespace(t=0.45)) == []
+    (t,) = live.update(None, None, SimpleNamespace(t=0.5))
+    assert (t.id, t.confirmed, t.hits) == (7, True, 5)
+    np.testing.assert_allclose([t.x, t.y, t.vx, t.vy], [2.0, 4.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(np.diag(t.covariance), [0.04, 0.01, 0.2, 0.1], atol=1e-12)
