@@ -65,6 +65,16 @@ class OdomFrame:
     def vector(self, vx, vy):
         return self.c * np.asarray(vx) + self.s * np.asarray(vy), -self.s * np.asarray(vx) + self.c * np.asarray(vy)
 
+    def world_point(self, ox, oy):
+        """An odom point in the world (the inverse of ``point``)."""
+        ox, oy = np.asarray(ox), np.asarray(oy)
+        return self.x0 + self.c * ox - self.s * oy, self.y0 + self.s * ox + self.c * oy
+
+    def world_vector(self, vx, vy):
+        """An odom vector in the world (the inverse of ``vector``)."""
+        vx, vy = np.asarray(vx), np.asarray(vy)
+        return self.c * vx - self.s * vy, self.s * vx + self.c * vy
+
     def pose(self, x, y, th):
         ox, oy = self.point(x, y)
         return float(ox), float(oy), math.atan2(math.sin(th - self.th0), math.cos(th - self.th0))

@@ -457,8 +457,10 @@ class LaneShift:
         """Whether someone walking, of ``tracks``, comes within what they need (as the sides
         are judged) of the robot standing at (x, y) over the next ``refuge_horizon_s``."""
         p = self.p
+        if p.refuge_horizon_s <= 0.0:
+            return False
         walking = [t for t in tracks if math.hypot(t.vx, t.vy) >= p.moving_speed_mps]
-        if p.refuge_horizon_s <= 0.0 or not walking:
+        if not walking:
             return False
         n = max(int(math.ceil(p.refuge_horizon_s / REFUGE_STEP_S)), 1) + 1
         pts = np.empty((1, n, 2))

@@ -25,6 +25,7 @@ import numpy as np
 from dompi.errors import UserError
 from dompi.launch.monitor import TRACK_COLUMNS
 
+from ..realtime import OdomFrame
 from .batch import _config, _safety_params, scenario_episode
 from .encounters import default_planner
 from .episode import run_episode
@@ -52,14 +53,11 @@ def load_trail(run_dir: Path) -> np.ndarray:
 def to_world(trail: np.ndarray, start) -> np.ndarray:
     """The trail as the sim records it (``sim/truth`` is in odom: the robot's start pose is its
     origin) in the world's frame, as the lockstep simulator runs; v and w are the body's."""
-    x0, y0, th0 = start
-    if (x0, y0, th0) == (0.0, 0.0, 0.0):
+    if tuple(start) == (0.0, 0.0, 0.0):
         return trail                       # bit for bit, not rotated by zero
-    c, s = math.cos(th0), math.sin(th0)
     out = trail.copy()
-    out[:, 1] = x0 + c * trail[:, 1] - s * trail[:, 2]
-    out[:, 2] = y0 + s * trail[:, 1] + c * trail[:, 2]
-    out[:, 3] = trail[:, 3] + th0
+    out[:, 1], out[:, 2] = OdomFrame(start).world_point(trail[:, 1], trail[:, 2])
+    out[:, 3] = trail[:, 3] + start[2]
     return out
 
 
@@ -99,8 +97,9 @@ class RecordedTracks:
                 or counts.sum() != len(rows) or not np.isfinite(rows).all():
             raise UserError(f"{path}: malformed tracks (rows {rows.shape}, {int(counts.sum())} counted)")
         self.split = np.split(rows, np.cumsum(counts)[:-1])
-        self.x0, self.y0, th0 = start
-        self.c, self.s = math.cos(th0), math.sin(th0)
+        self.frame = OdomFrame(start)
+        c, s = self.frame.c, self.frame.s
+        self.rot = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, c, -s], [0, 0, s, c]])   # x, y, vx, vy
 
     def update(self, scan, hit_codes, world) -> list:
         from dompi.msgs import Track
@@ -108,15 +107,15 @@ class RecordedTracks:
         i = int(np.searchsorted(self.t, world.t + 1e-9, side="right")) - 1
         if i < 0:
             return []
-        c, s = self.c, self.s
-        rot = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, c, -s], [0, 0, s, c]])
+        rows = self.split[i]
+        x, y = self.frame.world_point(rows[:, 1], rows[:, 2])
+        vx, vy = self.frame.world_vector(rows[:, 3], rows[:, 4])
         out = []
-        for r in self.split[i]:
-            cov = rot @ r[10:].reshape(4, 4) @ rot.T
-            out.append(Track(id=int(r[0]), x=self.x0 + c * r[1] - s * r[2], y=self.y0 + s * r[1] + c * r[2],
-                             vx=c * r[3] - s * r[4], vy=s * r[3] + c * r[4], radius=float(r[5]),
-                             confirmed=bool(r[6]), structure=bool(r[7]), hits=int(r[8]),
-                             age=float(r[9]), covariance=cov))
+        for k, r in enumerate(rows):
+            out.append(Track(id=int(r[0]), x=float(x[k]), y=float(y[k]), vx=float(vx[k]), vy=float(vy[k]),
+                             radius=float(r[5]), confirmed=bool(r[6]), structure=bool(r[7]),
+                             hits=int(r[8]), age=float(r[9]),
+                             covariance=self.rot @ r[10:].reshape(4, 4) @ self.rot.T))
         return out
 
 
