@@ -31,6 +31,21 @@ def beam_times(scan: Scan) -> np.ndarray:
     return scan.stamp - (n - 1 - order) * step
 
 
+def deskewed_beam_times(scan: Scan, n: int) -> np.ndarray | None:
+    """When the returns of :func:`deskew`'s copy of ``scan`` (``n`` beams over the circle from
+    -π) were measured: the time of ``scan``'s beam nearest each bearing. None for a scan taken
+    at one instant. A person in a revolution is where they were when the head passed them, up
+    to a revolution before the stamp; the tracker folds each one in at that time. The bearing
+    is the lidar's at the stamp; the beam's own was off by the robot's turn since (0.1 s of
+    turning at most: under 2 ms of time at 1 rad/s)."""
+    m = len(scan.ranges)
+    if scan.time_increment == 0.0 or m == 0 or n == 0:
+        return None
+    bearing = -np.pi + 2 * np.pi / n * np.arange(n)
+    nearest = np.rint((bearing - scan.angle_min) / scan.angle_increment).astype(np.int64) % m
+    return beam_times(scan)[nearest]
+
+
 def deskew(scan: Scan, history: PoseHistory) -> tuple[Scan, np.ndarray | None]:
     """The scan re-expressed from the pose at its stamp, and that pose (None without odometry).
 

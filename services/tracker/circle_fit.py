@@ -29,6 +29,7 @@ class Circle:
     occluded: bool = False  # part of the body hidden behind something nearer
     static: bool = False    # where it stands was never seen free lately (free_space.py)
     evidence: tuple = (0, 0)  # (hits, frees) behind that judgement
+    time: float | None = None  # when its returns were measured (None: at the scan's stamp)
 
 
 @njit(cache=True)

@@ -2,7 +2,8 @@
 
 The scan is de-skewed with the odometry (each beam placed with the pose at its own time, then
 seen from the pose at the scan's stamp: dompi.deskew) and placed in the odom frame with that pose;
-the published Tracks carries the scan's stamp, so downstream latency is measurable.
+each person is folded in at the time the head passed them, and the published Tracks carries the
+scan's stamp (every track predicted to it), so downstream latency is measurable.
 A scan is placed only once the odometry has reached its stamp (odometry_gate.py).
 """
 
@@ -12,7 +13,7 @@ import sys
 
 from dompi.msgs import Odometry, Scan, Tracks
 from dompi.node import Node, run_service, service_parser
-from dompi.deskew import deskew
+from dompi.deskew import deskew, deskewed_beam_times
 from dompi.logs import DeviceWait, Throttle
 from dompi.pose_history import PoseHistory
 
@@ -83,8 +84,8 @@ class TrackerService:
         for s in ready:
             self._track(s)
 
-    def _track(self, scan: Scan) -> None:
-        scan, pose = deskew(scan, self.history)
+    def _track(self, raw: Scan) -> None:
+        scan, pose = deskew(raw, self.history)
         if pose is None:
             self.unplaced_scans += 1
             self._odom_wait.failed("waiting for odometry: scans are dropped until it comes",
@@ -92,7 +93,8 @@ class TrackerService:
                                    f"({self.unplaced_scans} so far)")
             return
         self._last_stamp = scan.stamp
-        tracks = self.tracker.update(scan, pose, scan.stamp)
+        tracks = self.tracker.update(scan, pose, scan.stamp,
+                                     beam_times=deskewed_beam_times(raw, len(scan.ranges)))
         self.node.publish("tracks", Tracks(stamp=scan.stamp, tracks=tracks))
 
 

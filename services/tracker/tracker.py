@@ -68,12 +68,14 @@ class Tracker:
 
     # ------------------------------------------------------------------ detection
 
-    def detect(self, scan: Scan, pose) -> list[Circle]:
+    def detect(self, scan: Scan, pose, beam_times: np.ndarray | None = None) -> list[Circle]:
         """Circles of the scan's non-static segments; two segments whose circles overlap are one
-        body seen in pieces (split by an occluding edge or dropouts) and are fitted together."""
+        body seen in pieces (split by an occluding edge or dropouts) and are fitted together.
+        ``beam_times``: when each beam was measured; a circle's time is its returns' mean."""
         segs = segment(scan, pose, self.p.segmentation)
         segs = reject_static(segs, self.p.static_rejection, self.map_filter)
         groups = [s.points for s in segs]
+        beams = [s.indices for s in segs]
         circles = [fit_circle(g, pose[:2], self.p.circle) for g in groups]
         for c, s in zip(circles, segs):
             c.occluded = s.occluded_start or s.occluded_end
@@ -84,11 +86,15 @@ class Tracker:
             while j < len(circles):
                 if math.hypot(circles[i].x - circles[j].x, circles[i].y - circles[j].y) < merge:
                     groups[i] = np.vstack([groups[i], groups.pop(j)])
+                    beams[i] = np.concatenate([beams[i], beams.pop(j)])
                     circles.pop(j)
                     circles[i] = fit_circle(groups[i], pose[:2], self.p.circle)
                 else:
                     j += 1
             i += 1
+        if beam_times is not None:
+            for c, b in zip(circles, beams):
+                c.time = float(beam_times[b].mean())
         if self.memory is not None:
             turn = self.memory.turn_rate(scan.stamp, pose)
             for c, g in zip(circles, groups):
@@ -115,18 +121,43 @@ class Tracker:
         var = f.measurement_std_m ** 2 + c.residual_m ** 2 + (0.0 if c.fitted else f.unfitted_std_m ** 2)
         return var + (f.occluded_std_m ** 2 if c.occluded else 0.0)
 
+    def _transition(self, dt: float, keep: bool = True):
+        """F and Q over ``dt``; kept for the scan interval (nearly every scan has the same), not
+        for the odd lags of single detections."""
+        if dt in self._motion:
+            return self._motion[dt]
+        F = np.array([[1, dt, 0, 0], [0, 1, 0, 0], [0, 0, 1, dt], [0, 0, 0, 1]], dtype=float)
+        Q = Q_discrete_white_noise(dim=2, dt=dt, var=self.p.filter.accel_std_mps2 ** 2, block_size=2)
+        if keep:
+            if len(self._motion) > 64:     # irregular stamps: keep the cache small
+                self._motion.clear()
+            self._motion[dt] = (F, Q)
+        return F, Q
+
     def _predict(self, dt: float) -> None:
         if dt <= 0:
             return
-        if dt not in self._motion:
-            if len(self._motion) > 64:     # irregular stamps: keep the cache small
-                self._motion.clear()
-            F = np.array([[1, dt, 0, 0], [0, 1, 0, 0], [0, 0, 1, dt], [0, 0, 0, 1]], dtype=float)
-            Q = Q_discrete_white_noise(dim=2, dt=dt, var=self.p.filter.accel_std_mps2 ** 2, block_size=2)
-            self._motion[dt] = (F, Q)
-        F, Q = self._motion[dt]
+        F, Q = self._transition(dt)
         for t in self.tracks:
             t.kf.predict(F=F, Q=Q)
+
+    def _fold_in(self, t: _Track, d: Circle, before, dt: float, stamp: float) -> None:
+        """The filter's update with a detection, at the time it was measured: a spinning head
+        passes someone up to a revolution before the scan's stamp, when they were a walking
+        step behind where they are at it. Then the track is predicted on to the stamp, as the
+        others are. ``before``: its state at the last scan, from which it goes to that time."""
+        z, R = np.array([d.x, d.y]), np.eye(2) * self._meas_var(d)
+        lag = 0.0 if d.time is None or before is None else min(max(stamp - d.time, 0.0), dt)
+        if lag <= 0.0:
+            t.kf.update(z, R=R)
+            return
+        t.kf.x, t.kf.P = before[0].copy(), before[1].copy()
+        if dt - lag > 0.0:
+            F, Q = self._transition(dt - lag, keep=False)
+            t.kf.predict(F=F, Q=Q)
+        t.kf.update(z, R=R)
+        F, Q = self._transition(lag, keep=False)
+        t.kf.predict(F=F, Q=Q)
 
     # ------------------------------------------------------------------ association
 
@@ -156,23 +187,27 @@ class Tracker:
 
     # ------------------------------------------------------------------ the step
 
-    def update(self, scan: Scan, pose, stamp: float | None = None) -> list[Track]:
-        """Fold in one scan taken at ``pose`` (odom frame); returns the tracks to publish."""
+    def update(self, scan: Scan, pose, stamp: float | None = None,
+               beam_times: np.ndarray | None = None) -> list[Track]:
+        """Fold in one scan taken at ``pose`` (odom frame); returns the tracks to publish, at
+        ``stamp``. ``beam_times``: when each beam was measured (dompi.deskew), None for a scan
+        taken at one instant."""
         stamp = scan.stamp if stamp is None else stamp
         self._origin = (float(pose[0]), float(pose[1]))
         dt = 0.0 if self.last_stamp is None else stamp - self.last_stamp
         self.last_stamp = stamp
+        before = None if beam_times is None else [(t.kf.x.copy(), t.kf.P.copy()) for t in self.tracks]
         self._predict(dt)
-        detections = self.detect(scan, pose)
+        detections = self.detect(scan, pose, beam_times)
         pairs, unmatched_tracks, unmatched_dets = self._associate(detections)
         lc = self.p.lifecycle
         for i, j in pairs:
             t, d = self.tracks[i], detections[j]
-            t.kf.update(np.array([d.x, d.y]), R=np.eye(2) * self._meas_var(d))
+            self._fold_in(t, d, None if before is None else before[i], dt, stamp)
             t.last_hit = stamp
             t.hits += 1
             t.history.append(stamp)
-            t.seen.append((stamp, d.x, d.y))
+            t.seen.append((stamp if d.time is None else d.time, d.x, d.y))
             t.static_run = t.static_run + 1 if d.static else 0
             t.evidence.append(d.evidence if self.memory is not None and self.memory.ready else None)
             # the radius: a running mean, its variance from the spread
@@ -183,7 +218,7 @@ class Tracker:
             d = detections[j]
             t = _Track(self.next_id, self._new_filter(d), d.radius, lc.initial_radius_var_m2, stamp, stamp)
             t.history.append(stamp)
-            t.seen.append((stamp, d.x, d.y))
+            t.seen.append((stamp if d.time is None else d.time, d.x, d.y))
             self.next_id += 1
             self.tracks.append(t)
         scan_period = scan.scan_time if scan.scan_time > 0 else 0.1

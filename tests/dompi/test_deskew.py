@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from dompi.deskew import beam_times, deskew
+from dompi.deskew import beam_times, deskew, deskewed_beam_times
 from dompi.msgs import Scan
 from dompi.pose_history import PoseHistory
 from sim.lidar import cast_rays
@@ -74,6 +74,26 @@ def test_beam_times_run_backwards_round_the_circle_from_the_first_beam():
     assert t[3] == pytest.approx(10.0)                 # last measured: the stamp
     forward = Scan(stamp=10.0, ranges=np.ones(8, np.float32), time_increment=0.01, first_beam=2)
     assert beam_times(forward)[1] == pytest.approx(10.0)
+
+
+def test_the_deskewed_beams_take_the_times_of_the_raw_beams_at_their_bearings():
+    # a head that starts at index 400 (bearing 0) and turns clockwise: straight ahead was
+    # measured first, a revolution before the stamp; just left of it last
+    raw = Scan(stamp=10.0, ranges=np.ones(N, np.float32), scan_time=0.1, time_increment=-0.1 / N,
+               first_beam=400)
+    times = deskewed_beam_times(raw, N)
+    np.testing.assert_array_equal(times, beam_times(raw))     # the same layout: the same times
+    assert times[400] == pytest.approx(10.0 - 0.1 * (N - 1) / N)
+    assert times[401] == pytest.approx(10.0)
+    # a raw scan whose first angle is not -π, copied into half as many beams: bearing by bearing
+    shifted = Scan(stamp=10.0, ranges=np.ones(N, np.float32), angle_min=-math.pi + 10 * INC,
+                   scan_time=0.1, time_increment=-0.1 / N, first_beam=0)
+    half = deskewed_beam_times(shifted, N // 2)
+    raw_times = beam_times(shifted)
+    for k in (0, 5, 100, 399):
+        nearest = int(round((-math.pi + k * 2 * INC - shifted.angle_min) / INC)) % N
+        assert half[k] == raw_times[nearest]
+    assert deskewed_beam_times(Scan(stamp=1.0, ranges=np.ones(N, np.float32)), N) is None
 
 
 def test_a_scan_taken_at_one_instant_is_left_alone():

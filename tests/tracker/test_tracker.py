@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from dompi.grid import OCCUPIED, OccupancyGrid
+from dompi.deskew import beam_times
 from dompi.msgs import Scan
 from services.tracker.circle_fit import fit_circle
 from services.tracker.params import CircleParams, SegmentationParams, StaticRejectionParams
@@ -153,6 +155,39 @@ def test_a_walking_person_is_confirmed_with_the_right_velocity():
     t = final[0]
     assert math.hypot(t.vx, t.vy - 1.0) < 0.1, (t.vx, t.vy)
     assert np.all(np.linalg.eigvalsh(t.covariance) > 0), "covariance must be positive definite"
+
+
+def test_someone_a_spinning_head_passed_before_the_stamp_is_tracked_to_where_they_are_at_it():
+    # a clockwise head starting straight ahead (index 400) reaches the right front first:
+    # someone walking across there at 1.2 m/s is measured 0.09–0.1 s before each scan's stamp,
+    # 11–12 cm short of where they are at it. Folded in at their own time, the track published
+    # at the stamp is where they are; folded in at the stamp, as for a scan taken at one
+    # instant, it lags by those centimetres
+    step = -0.1 / BEAMS
+    start, speed = -3.2, 1.2
+
+    def swept(k):
+        stamp = 0.1 * (k + 1)
+        scan = Scan(stamp=stamp, ranges=np.zeros(BEAMS, np.float32), scan_time=0.1,
+                    time_increment=step, first_beam=400)
+        times = beam_times(scan)
+        dx, dy = np.cos(ANGLES), np.sin(ANGLES)
+        cy = start + speed * times                    # where they were as each beam went out
+        b = dx * 4.0 + dy * cy
+        disc = b * b - (16.0 + cy * cy - 0.09)
+        r = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
+        r = np.where((r > 0) & (r < 12.0), r, np.inf)
+        return dataclasses.replace(scan, ranges=r.astype(np.float32)), times, start + speed * stamp
+
+    timed, untimed = Tracker(), Tracker()
+    for k in range(25):
+        scan, times, y_now = swept(k)
+        a = timed.update(scan, POSE, scan.stamp, beam_times=times)
+        b = untimed.update(scan, POSE, scan.stamp)
+    assert len(a) == 1 and len(b) == 1 and a[0].confirmed
+    assert abs(a[0].y - y_now) < 0.03, (a[0].y, y_now)
+    assert y_now - b[0].y > 0.09, (b[0].y, y_now)
+    assert abs(a[0].vy - speed) < 0.1
 
 
 def test_two_close_people_stay_two_tracks_with_their_ids():
