@@ -6,7 +6,8 @@ own variant) for one drawing of a scenario: batch seed S, run R, the very episod
 bench draws for (S, R). Its result comes from the sim's ground truth (``sim/truth``, recorded by
 ``dompi up`` in the run directory): success (the goal within tolerance, no contact), contact,
 time to the goal, path length, the closest a person came, how often the safety layer limited
-the robot, and the planner's cycle times after its warm-up, beside the share of the host's CPU
+the robot, how far behind the people its tracks were (sim/bench/track_lag.py), and the planner's
+cycle times after its warm-up, beside the share of the host's CPU
 time that its hypervisor stole over the episode (a virtual machine's neighbours: every process
 of the stack stalls at once, and a planner cycle that waited counts as slow). The same
 episodes then run in the lockstep simulator with the tracker in the loop (``--lockstep
@@ -32,6 +33,7 @@ from ..encounters import SPLITS
 from .batch import PER_STEP, _fmt, _mean, _safety_share, run_batch, scenario_episode
 from .encounters import default_planner
 from .result import EpisodeResult
+from .track_lag import track_lag
 
 DEFAULT_SCENARIOS = ("static", "same_direction_slow", "crossing_fast", "crossing_walk")
 
@@ -80,6 +82,7 @@ def run_live_episode(scenario: str, seed: int, run: int, out_dir: Path, timeout_
         "restarts": outcome.get("restarts") or {},
         "planner_cycles": outcome.get("planner_cycles"),
         "host_cpu": host,
+        "track_lag": track_lag(run_dir),
         "trajectory": trail, "pedestrian_tracks": people if people is not None and people.size else None,
         "run_dir": str(run_dir),
     }
@@ -101,6 +104,7 @@ def _host_cpu(before, after) -> dict:
 def _live_row(eps: list[dict]) -> dict:
     gaps = [e["min_ped_gap_m"] for e in eps if e["min_ped_gap_m"] is not None]
     cycles = [e["planner_cycles"] for e in eps if e.get("planner_cycles")]
+    lags = [e["track_lag"] for e in eps if e.get("track_lag")]
     return {
         "runs": len(eps),
         "success_pct": 100.0 * sum(e["success"] for e in eps) / len(eps),
@@ -115,6 +119,9 @@ def _live_row(eps: list[dict]) -> dict:
         "planner_slow_cycles": sum(c["slow_cycles"] for c in cycles) if cycles else None,
         "host_steal_pct_max": max((e["host_cpu"]["steal_pct"] for e in eps
                                    if e["host_cpu"]["steal_pct"] is not None), default=None),
+        # the runs' own medians, and the worst run's p90
+        "track_lag_ms_median": (float(np.median([lag["median_ms"] for lag in lags])) if lags else None),
+        "track_lag_ms_p90_max": max((lag["p90_ms"] for lag in lags), default=None),
     }
 
 
@@ -134,20 +141,23 @@ def _lockstep_row(eps: list[EpisodeResult]) -> dict:
 def format_table(rows: list[dict], title: str) -> str:
     out = [f"### {title}\n",
            "| scenario | bench | runs | success % | collision % | time to goal s | path m | "
-           "closest person m | planner cycle p99 / max ms (slow) | host CPU stolen % (worst) |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "closest person m | tracks behind people ms (median / p90) | "
+           "planner cycle p99 / max ms (slow) | host CPU stolen % (worst) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         live, lab = r["live"], r["lockstep"]
         cyc = (f"{_fmt(live['planner_cycle_p99_ms_max'], 1)} / {_fmt(live['planner_cycle_max_ms'], 1)} "
                f"({live['planner_slow_cycles'] if live['planner_slow_cycles'] is not None else '–'})")
+        lag = (f"{_fmt(live.get('track_lag_ms_median'), 0)} / {_fmt(live.get('track_lag_ms_p90_max'), 0)}"
+               if live.get("track_lag_ms_median") is not None else "–")
         out.append(f"| {r['scenario']} | **live** | {live['runs']} | **{live['success_pct']:.0f}** | "
                    f"**{live['collision_pct']:.0f}** | {_fmt(live['time_to_goal_s'], 1)} | "
-                   f"{_fmt(live['path_length_m'], 1)} | {_fmt(live['min_ped_gap_m_worst'])} | {cyc} | "
-                   f"{_fmt(live['host_steal_pct_max'], 1)} |")
+                   f"{_fmt(live['path_length_m'], 1)} | {_fmt(live['min_ped_gap_m_worst'])} | {lag} | "
+                   f"{cyc} | {_fmt(live['host_steal_pct_max'], 1)} |")
         if lab is not None:
             out.append(f"| | lockstep ({r['lockstep_tracks']}) | {lab['runs']} | {lab['success_pct']:.0f} | "
                        f"{lab['collision_pct']:.0f} | {_fmt(lab['time_to_goal_s'], 1)} | "
-                       f"{_fmt(lab['path_length_m'], 1)} | {_fmt(lab['min_ped_gap_m_worst'])} | – | – |")
+                       f"{_fmt(lab['path_length_m'], 1)} | {_fmt(lab['min_ped_gap_m_worst'])} | 0 | – | – |")
     return "\n".join(out)
 
 

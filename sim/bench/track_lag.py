@@ -1,0 +1,62 @@
+"""How far behind the people a live run's tracks were when they reached the bus.
+
+Each confirmed, moving track in ``tracks.npz`` (as ``dompi up``'s monitor kept them, on the sim's
+clock) is matched to the nearest walking person in ``truth.npz`` at that time, and its offset
+along that person's walk is read as time (ms; > 0: behind them). That is the lidar's sweep, the
+tracker, the bus and the filter's own lag together: what the planner and the safety layer
+plan on. The lockstep bench takes its scan, tracks and plan at one instant.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+MATCH_M = 1.0           # a track this near a person is theirs
+WALKING_MPS = 0.5       # people slower than this give no time along their walk
+MOVING_MPS = 0.3        # tracks reported slower than this are standing
+SETTLE_S = 0.5          # the first half-second: the stack still starting
+
+
+def track_lags(run_dir) -> np.ndarray | None:
+    """The lag of every matched track report (s), or None without the run's records."""
+    d = Path(run_dir)
+    try:
+        with np.load(d / "tracks.npz") as z:
+            stamps, counts, rows = z["sim_time"], z["counts"], z["rows"]
+        with np.load(d / "truth.npz") as z:
+            trail, people = z["trail"], z["people"]
+    except (OSError, KeyError, ValueError):
+        return None
+    t_truth = trail[:, 0] if len(trail) else np.zeros(0)
+    if len(t_truth) < 2 or people.ndim != 3 or not people.shape[1]:
+        return np.zeros(0)
+    ends = np.cumsum(counts)
+    out = []
+    for at, end, n in zip(stamps, ends, counts):
+        i = int(np.searchsorted(t_truth, at))
+        if at < SETTLE_S or n == 0 or i <= 0 or i >= len(t_truth) or t_truth[i] <= t_truth[i - 1]:
+            continue
+        a = (at - t_truth[i - 1]) / (t_truth[i] - t_truth[i - 1])
+        now = people[i - 1] * (1.0 - a) + people[i] * a           # P×5: x, y, vx, vy, r
+        for row in rows[end - n:end]:
+            if not row[6] or np.hypot(row[3], row[4]) < MOVING_MPS:
+                continue
+            gap = np.hypot(now[:, 0] - row[1], now[:, 1] - row[2])
+            j = int(np.argmin(gap))
+            speed = float(np.hypot(now[j, 2], now[j, 3]))
+            if gap[j] > MATCH_M or speed < WALKING_MPS:
+                continue
+            out.append(float((now[j, :2] - row[1:3]) @ now[j, 2:4]) / speed ** 2)
+    return np.array(out)
+
+
+def track_lag(run_dir) -> dict | None:
+    """Median and p90 of :func:`track_lags` (ms) and how many reports; None where there are
+    none to match (no walker, or no records)."""
+    lags = track_lags(run_dir)
+    if lags is None or not len(lags):
+        return None
+    return {"median_ms": round(float(np.median(lags)) * 1e3, 1),
+            "p90_ms": round(float(np.percentile(lags, 90)) * 1e3, 1), "samples": int(len(lags))}
