@@ -425,9 +425,10 @@ def _bench_encounters(bsub) -> None:
                    help="a subset of: " + ", ".join(_encounter_families()))
     p.add_argument("--runs", type=_positive_int, default=0, help="runs per family (default 50)")
     p.add_argument("--quick", action="store_true", help="8 runs per family: a few minutes")
-    p.add_argument("--split", default="eval", choices=["dev", "eval"],
+    p.add_argument("--split", default="eval", choices=["dev", "eval", "eval2"],
                    help="dev: batch seed 0, to look at and tune on; eval (default): seed 10^6, "
-                        "held out, for every number reported")
+                        "held out, for every number reported; eval2: seed 2·10^6, a second "
+                        "held-out draw, only ever measured, never traced")
     p.add_argument("--people", default="blind", choices=["blind", "reactive"],
                    help="blind: they walk their course whatever the robot does (the worst case); "
                         "reactive: the social force model, they steer round the robot")
@@ -468,8 +469,9 @@ def _bench_live(bsub) -> None:
     p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE",
                    help="default: static same_direction_slow crossing_fast crossing_walk")
     p.add_argument("--runs", type=_positive_int, default=10, help="episodes per scenario (default 10)")
-    p.add_argument("--split", default="eval", choices=["dev", "eval"],
-                   help="dev: batch seed 0, to look at; eval (default): seed 10^6, to report")
+    p.add_argument("--split", default="eval", choices=["dev", "eval", "eval2"],
+                   help="dev: batch seed 0, to look at; eval (default): seed 10^6, to report; "
+                        "eval2: seed 2·10^6, a second held-out draw, only ever measured")
     p.add_argument("--lockstep", default="tracker", choices=["tracker", "truth", "off"],
                    help="the lockstep bench beside it, with the tracker (default) or ground-truth tracks")
     p.add_argument("--episode-timeout", type=_within(0.0, 3600.0, "s"), default=0.0,

@@ -5,6 +5,9 @@
 (hall, corridor, aisle; straight or L), then its people, from families.yaml. Seeds are split
 once and for all: runs under a batch seed below EVAL_SEED are the ``dev`` split, to look at and
 tune on; EVAL_SEED and above are ``eval``, which nobody tunes on and every reported number uses.
+Within eval, ``eval2`` (batch seed 2·EVAL_SEED) is a second draw that is only ever measured, never
+traced: a miss on ``eval`` that was looked into no longer counts as held out, and eval2 says
+whether the eval numbers still hold on runs nobody has seen.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from .layout import draw_layout
 
 SPEC_FILE = Path(__file__).with_name("families.yaml")
 EVAL_SEED = 1_000_000
-SPLITS = {"dev": 0, "eval": EVAL_SEED}
+SPLITS = {"dev": 0, "eval": EVAL_SEED, "eval2": 2 * EVAL_SEED}
 PEOPLE = ("blind", "reactive")
 PREFIX = "encounter:"
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sim.bench.batch import run_batch, scenario_episode
-from sim.encounters import EVAL_SEED, Family, from_key, key, names, split_of
+from sim.encounters import EVAL_SEED, SPLITS, Family, from_key, key, names, split_of
 from sim.world import World
 from dompi.errors import UserError
 from dompi.planning import Footprint
@@ -47,6 +47,10 @@ def test_episodes_repeat_for_a_seed_and_differ_between_runs_and_families():
 
 def test_the_split_rule_and_the_kinds_of_people():
     assert split_of(0) == "dev" and split_of(EVAL_SEED - 1) == "dev" and split_of(EVAL_SEED) == "eval"
+    # eval2 is held out by the same rule, and draws other runs than eval
+    assert split_of(SPLITS["eval2"]) == "eval"
+    e, e2 = (scenario_episode(key("crossing"), SPLITS[s], 3) for s in ("eval", "eval2"))
+    assert not np.array_equal(e.pedestrians[0].waypoints, e2.pedestrians[0].waypoints)
     reactive = from_key(key("head_on", "reactive"))
     assert reactive.people == "reactive" and reactive.family == "head_on"
     ep = reactive.episode(EVAL_SEED, np.random.default_rng(0))
