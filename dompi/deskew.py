@@ -39,8 +39,8 @@ def deskewed_beam_times(scan: Scan, n: int) -> np.ndarray | None:
     is the lidar's at the stamp; the beam's own was off by the robot's turn since (0.1 s of
     turning at most: under 2 ms of time at 1 rad/s)."""
     m = len(scan.ranges)
-    if scan.time_increment == 0.0 or m == 0 or n == 0:
-        return None
+    if scan.time_increment == 0.0 or scan.angle_increment == 0.0 or m == 0 or n == 0:
+        return None          # at one instant, or no bearings to tell its beams apart by
     bearing = -np.pi + 2 * np.pi / n * np.arange(n)
     nearest = np.rint((bearing - scan.angle_min) / scan.angle_increment).astype(np.int64) % m
     return beam_times(scan)[nearest]

@@ -94,6 +94,8 @@ def test_the_deskewed_beams_take_the_times_of_the_raw_beams_at_their_bearings():
         nearest = int(round((-math.pi + k * 2 * INC - shifted.angle_min) / INC)) % N
         assert half[k] == raw_times[nearest]
     assert deskewed_beam_times(Scan(stamp=1.0, ranges=np.ones(N, np.float32)), N) is None
+    flat = Scan(stamp=1.0, ranges=np.ones(N, np.float32), angle_increment=0.0, time_increment=1e-4)
+    assert deskewed_beam_times(flat, N) is None      # no bearings to match beams by
 
 
 def test_a_scan_taken_at_one_instant_is_left_alone():
