@@ -31,6 +31,17 @@ def track_rows(tracks) -> np.ndarray:
     return out
 
 
+def read_tracks(path) -> tuple[np.ndarray, list[np.ndarray]]:
+    """``tracks.npz`` as ``dompi up`` writes it, back: each message's sim time and its rows
+    (track_rows). OSError or KeyError for no such file; ValueError for one that is malformed."""
+    with np.load(path) as z:
+        t, counts, rows, columns = z["sim_time"], z["counts"], z["rows"], tuple(z["columns"])
+    if columns != TRACK_COLUMNS or rows.ndim != 2 or rows.shape[1] != len(TRACK_COLUMNS) + 16 \
+            or counts.sum() != len(rows) or len(counts) != len(t) or not np.isfinite(rows).all():
+        raise ValueError(f"malformed tracks (rows {rows.shape}, {int(counts.sum())} counted)")
+    return t, np.split(rows, np.cumsum(counts)[:-1])
+
+
 @dataclass
 class Seen:
     alive: dict = field(default_factory=dict)        # service -> bool

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from dompi.errors import UserError
-from dompi.launch.monitor import TRACK_COLUMNS
+from dompi.launch.monitor import read_tracks
 
 from ..realtime import OdomFrame
 from .batch import _config, _safety_params, scenario_episode
@@ -88,15 +88,12 @@ class RecordedTracks:
     def __init__(self, run_dir: Path, start):
         path = Path(run_dir) / "tracks.npz"
         try:
-            with np.load(path) as z:
-                self.t, counts, rows, columns = z["sim_time"], z["counts"], z["rows"], tuple(z["columns"])
-        except (OSError, KeyError, ValueError) as exc:
+            self.t, self.split = read_tracks(path)
+        except (OSError, KeyError) as exc:
             raise UserError(f"{path}: no live tracks to replay with ({exc}); a run directory "
                             "from before dompi up kept them has none: use --tracks tracker") from None
-        if columns != TRACK_COLUMNS or rows.ndim != 2 or rows.shape[1] != len(TRACK_COLUMNS) + 16 \
-                or counts.sum() != len(rows) or not np.isfinite(rows).all():
-            raise UserError(f"{path}: malformed tracks (rows {rows.shape}, {int(counts.sum())} counted)")
-        self.split = np.split(rows, np.cumsum(counts)[:-1])
+        except ValueError as exc:
+            raise UserError(f"{path}: {exc}") from None
         self.frame = OdomFrame(start)
         c, s = self.frame.c, self.frame.s
         self.rot = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, c, -s], [0, 0, s, c]])   # x, y, vx, vy

@@ -13,6 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from dompi.launch.monitor import TRACK_COLUMNS, read_tracks
+
+_X, _Y, _VX, _VY, _CONFIRMED = (TRACK_COLUMNS.index(c) for c in ("x", "y", "vx", "vy", "confirmed"))
 MATCH_M = 1.0           # a track this near a person is theirs
 WALKING_MPS = 0.5       # people slower than this give no time along their walk
 MOVING_MPS = 0.3        # tracks reported slower than this are standing
@@ -23,8 +26,7 @@ def track_lags(run_dir) -> np.ndarray | None:
     """The lag of every matched track report (s), or None without the run's records."""
     d = Path(run_dir)
     try:
-        with np.load(d / "tracks.npz") as z:
-            stamps, counts, rows = z["sim_time"], z["counts"], z["rows"]
+        stamps, messages = read_tracks(d / "tracks.npz")
         with np.load(d / "truth.npz") as z:
             trail, people = z["trail"], z["people"]
     except (OSError, KeyError, ValueError):
@@ -32,23 +34,23 @@ def track_lags(run_dir) -> np.ndarray | None:
     t_truth = trail[:, 0] if len(trail) else np.zeros(0)
     if len(t_truth) < 2 or people.ndim != 3 or not people.shape[1]:
         return np.zeros(0)
-    ends = np.cumsum(counts)
     out = []
-    for at, end, n in zip(stamps, ends, counts):
+    for at, rows in zip(stamps, messages):
         i = int(np.searchsorted(t_truth, at))
-        if at < SETTLE_S or n == 0 or i <= 0 or i >= len(t_truth) or t_truth[i] <= t_truth[i - 1]:
+        if at < SETTLE_S or not len(rows) or i <= 0 or i >= len(t_truth) or t_truth[i] <= t_truth[i - 1]:
             continue
         a = (at - t_truth[i - 1]) / (t_truth[i] - t_truth[i - 1])
         now = people[i - 1] * (1.0 - a) + people[i] * a           # P×5: x, y, vx, vy, r
-        for row in rows[end - n:end]:
-            if not row[6] or np.hypot(row[3], row[4]) < MOVING_MPS:
+        for row in rows:
+            x, y, vx, vy, confirmed = row[_X], row[_Y], row[_VX], row[_VY], row[_CONFIRMED]
+            if not confirmed or np.hypot(vx, vy) < MOVING_MPS:
                 continue
-            gap = np.hypot(now[:, 0] - row[1], now[:, 1] - row[2])
+            gap = np.hypot(now[:, 0] - x, now[:, 1] - y)
             j = int(np.argmin(gap))
             speed = float(np.hypot(now[j, 2], now[j, 3]))
             if gap[j] > MATCH_M or speed < WALKING_MPS:
                 continue
-            out.append(float((now[j, :2] - row[1:3]) @ now[j, 2:4]) / speed ** 2)
+            out.append(float((now[j, :2] - (x, y)) @ now[j, 2:4]) / speed ** 2)
     return np.array(out)
 
 

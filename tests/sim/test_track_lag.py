@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dompi.launch.monitor import TRACK_COLUMNS
 from sim.bench.track_lag import track_lag, track_lags
 
 
@@ -27,7 +28,7 @@ def _records(run_dir, lag_s: float, speed: float = 1.2) -> None:
         stamps.append(at)
         counts.append(3)
     np.savez(run_dir / "tracks.npz", sim_time=np.array(stamps), counts=np.array(counts),
-             rows=np.array(rows, dtype=np.float64), columns=np.array(["id"]))
+             rows=np.array(rows, dtype=np.float64), columns=np.array(TRACK_COLUMNS))
 
 
 def test_a_track_kept_behind_a_walker_reads_as_that_time_and_only_it_counts(tmp_path):
