@@ -38,10 +38,11 @@ def test_a_send_that_times_out_drops_the_frame_and_keeps_the_bus_open(monkeypatc
         assert link.is_open and not link._reopen.is_set()     # the link stays, no reopen asked
         # one is a busy host, said at info; the adapter still not reading: a warning at the third
         assert [r.levelname for r in caplog.records if "timed out" in r.message] == ["INFO"]
-        # the adapter still not reading: on a loaded host the kernel may still move a few queued
-        # bytes into its buffer, so a send can go through between timeouts (and restart the run);
-        # keep sending until three time out in a row, which must come soon with nobody reading
-        for _ in range(2_000):
+        # the adapter still not reading: on a loaded host the first timeout may be a descheduled
+        # thread (the bytes went out late), long before the buffers are full, and they hold some
+        # 85,000 frames; so keep sending until three time out in a row, which must come once they
+        # are full with nobody reading (the same bound as the first loop)
+        for _ in range(200_000):
             link.send(msg)
             if link.tx_timeouts_in_row == 3:
                 break
