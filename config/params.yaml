@@ -21,6 +21,7 @@ node:
   queue_depth: 16              # per-subscription samples kept; the oldest is dropped beyond
   log_throttle_s: 5.0          # one repeated warning per this many seconds per cause
   express: true                # publish without batching: lower latency
+  close_timeout_s: 1.0         # longest wait for the zenoh session to close on shutdown
 
 sim:
   control_dt_s: 0.05              # lockstep control period

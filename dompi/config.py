@@ -156,6 +156,7 @@ class NodeParams:
     queue_depth: int = param(16, ge=1, le=100_000)
     log_throttle_s: float = param(5.0, ge=0.0)
     express: bool = param(True)
+    close_timeout_s: float = param(1.0, gt=0.0, le=60.0)
 
 
 @dataclass(frozen=True)

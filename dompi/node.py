@@ -6,7 +6,8 @@ oldest sample is dropped when it is full, and counted); decoding, the handler an
 run on the node's own dispatch thread, one at a time, so service code needs no locks. A payload
 that does not decode is counted, logged (throttled) and dropped; a handler that raises is counted
 and logged, and the node goes on. Counters are readable in-process (``node.counters()``) and over
-the bus: every node answers Zenoh queries on ``dompi/<robot>/stats/<service>`` with JSON.
+the bus: every node answers Zenoh queries on ``dompi/<robot>/stats/<service>`` with JSON. On
+SIGTERM a node ends promptly: the wait for Zenoh's close is bounded (``node.close_timeout_s``).
 
 Typical use::
 
@@ -21,6 +22,8 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import logging
+import os
 import queue
 import re
 import signal
@@ -133,6 +136,7 @@ class Node:
         self._posted_errors = 0
         self._watches: list[tuple[str, Callable[[bool], None]]] = []
         self._watch_subs: list = []
+        self.close_abandoned = False   # the session did not close within close_timeout_s
 
     # ------------------------------------------------------------------ connection
 
@@ -300,6 +304,11 @@ class Node:
                 self._dispatch_until_stopped()
         finally:
             self.close()
+        if self.close_abandoned:
+            # a Zenoh close that hangs would also hang the interpreter's exit; the hooks have
+            # run and the logs are flushed, so the process ends now, as SIGTERM asked
+            logging.shutdown()
+            os._exit(0)
 
     def start(self) -> "Node":
         """Connect in this thread, then dispatch on a background thread (for tools and tests)."""
@@ -498,8 +507,24 @@ class Node:
             self._stats_queryable = self._token = None
             self._publishers.clear()
             self._watch_subs.clear()
-        session.close()
+        # Zenoh's close can block for seconds (a link mid-reconnect or losing packets waits out
+        # its own timeout); a service must still end promptly on SIGTERM, so the wait is bounded
+        closer = threading.Thread(target=self._close_session, args=(session,),
+                                  name=f"close-{self.name}", daemon=True)
+        closer.start()
+        closer.join(self.config.node.close_timeout_s)
+        if closer.is_alive():
+            self.close_abandoned = True
+            self.log.warning("zenoh session did not close within %g s; left to the process's exit",
+                             self.config.node.close_timeout_s)
+            return
         self.log.info("closed")
+
+    def _close_session(self, session) -> None:
+        try:
+            session.close()
+        except zenoh.ZError as exc:
+            self.log.warning("zenoh session close: %s", exc)
 
     def __enter__(self) -> "Node":
         if not self.open():

@@ -8,6 +8,7 @@ import os
 # its slowest thread, so on a loaded 2-core machine a descheduled thread stalls every kernel and
 # a lockstep test slows far beyond the load. With one, it slows in proportion to the load.
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+import signal
 import subprocess
 import sys
 import time
@@ -31,7 +32,9 @@ def router(tmp_path_factory):
 
 def bus_env(endpoint: str, robot: str) -> dict:
     env = dict(os.environ)
-    env.update(DOMPI_ROUTER=endpoint, DOMPI_ROBOT=robot, PYTHONUNBUFFERED="1")
+    # faulthandler: a process that will not end is sent SIGABRT, and says where it hung
+    env.update(DOMPI_ROUTER=endpoint, DOMPI_ROBOT=robot, PYTHONUNBUFFERED="1",
+               PYTHONFAULTHANDLER="1")
     return env
 
 
@@ -82,9 +85,13 @@ class Proc:
         try:
             self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
-            self.popen.kill()
-            self.popen.wait()
-            print(f"{self.name} did not end on SIGTERM; its stderr:\n{self.stderr()[-6000:]}",
+            self.popen.send_signal(signal.SIGABRT)      # faulthandler dumps every thread's stack
+            try:
+                self.popen.wait(3.0)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+                self.popen.wait()
+            print(f"{self.name} did not end on SIGTERM; its stderr:\n{self.stderr()[-12000:]}",
                   file=sys.stderr)
             return float("inf")
         return time.monotonic() - t0

@@ -35,6 +35,21 @@ def pub(period_s: str = "0.05") -> None:
     node.spin()
 
 
+def hang_close() -> None:
+    """Tick like `idle`, but a Zenoh close that never returns (after really closing), as a
+    session stuck mid-reconnect makes it: SIGTERM must still end the process promptly."""
+    import threading
+
+    class HangingClose(Node):
+        def _close_session(self, session) -> None:
+            super()._close_session(session)
+            threading.Event().wait()
+
+    node = HangingClose("hang_close")
+    node.timer(0.2, lambda: print("tick", flush=True))
+    node.spin()
+
+
 def sub() -> None:
     """Print one JSON line per valid message received, on any sample topic."""
     node = Node("sub")
@@ -286,7 +301,7 @@ def latency_watch() -> None:
 
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
-    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle,
+    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle, "hang_close": hang_close,
      "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub,
      "scan_pub": scan_pub, "slalom_driver": slalom_driver, "truth_watch": truth_watch,
      "latency_watch": latency_watch}[role](*args)

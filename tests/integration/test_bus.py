@@ -109,6 +109,16 @@ def test_sigterm_while_retrying_ends_the_process_quickly(spawn):
     assert "Traceback" not in node.stderr()
 
 
+def test_sigterm_ends_a_node_whose_zenoh_close_hangs(spawn):
+    node = spawn("hang_close")
+    assert node.wait_for("tick")
+    assert node.terminate_timed() < 2.0
+    assert node.popen.returncode == 0
+    err = node.stderr()
+    assert "zenoh session did not close within 1 s" in err
+    assert "Traceback" not in err
+
+
 def test_router_process_stops_on_sigterm(tmp_path):
     router = RouterProcess(log_path=tmp_path / "r.log").start()
     t0 = time.monotonic()
