@@ -42,6 +42,19 @@ def read_tracks(path) -> tuple[np.ndarray, list[np.ndarray]]:
     return t, np.split(rows, np.cumsum(counts)[:-1])
 
 
+def read_truth(path) -> tuple[np.ndarray, np.ndarray]:
+    """``truth.npz`` as ``dompi up`` writes it, back: the robot's trail (N×6: sim time, x, y,
+    θ, v, w) and the people at each row (N×P×5: x, y, vx, vy, r; 0×0×5 when their number
+    changed). OSError or KeyError for no such file; ValueError for one that is malformed."""
+    with np.load(path) as z:
+        trail, people = np.asarray(z["trail"], dtype=np.float64), z["people"]
+    if trail.ndim != 2 or trail.shape[1] < 6:
+        raise ValueError(f"the trail must be rows of t, x, y, theta, v, w (got {trail.shape})")
+    if people.ndim != 3 or people.shape[2] != 5 or (people.size and len(people) != len(trail)):
+        raise ValueError(f"the people must be a P×5 per trail row (got {people.shape})")
+    return trail, people
+
+
 @dataclass
 class Seen:
     alive: dict = field(default_factory=dict)        # service -> bool

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import psutil
 
+from dompi.launch.monitor import read_truth
 from dompi.msgs import SAFETY_LIMITING
 
 from ..encounters import SPLITS
@@ -60,8 +61,7 @@ def run_live_episode(scenario: str, seed: int, run: int, out_dir: Path, timeout_
         outcome = {"reached": False, "collided": False, "reason": f"dompi up wrote no outcome (exit {rc})"}
     trail = people = None
     try:
-        with np.load(run_dir / "truth.npz") as z:
-            trail, people = z["trail"], z["people"]
+        trail, people = read_truth(run_dir / "truth.npz")
     except (OSError, KeyError, ValueError):
         pass
     # the goal within the episode's own time limit counts, as in the lockstep bench

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from dompi.errors import UserError
-from dompi.launch.monitor import read_tracks
+from dompi.launch.monitor import read_tracks, read_truth
 
 from ..realtime import OdomFrame
 from .batch import _config, _safety_params, scenario_episode
@@ -39,11 +39,10 @@ def load_trail(run_dir: Path) -> np.ndarray:
     """The live robot's trail (t, x, y, θ, v, w per row) from ``truth.npz``, checked."""
     path = Path(run_dir) / "truth.npz"
     try:
-        with np.load(path) as z:
-            trail = np.asarray(z["trail"], dtype=np.float64)
+        trail, _ = read_truth(path)
     except (OSError, KeyError, ValueError) as exc:
         raise UserError(f"{path}: no robot trail to replay ({exc})") from None
-    if trail.ndim != 2 or trail.shape[1] < 6 or len(trail) < 2:
+    if len(trail) < 2:
         raise UserError(f"{path}: the trail must be rows of t, x, y, theta, v, w (got {trail.shape})")
     if not np.isfinite(trail[:, :6]).all() or (np.diff(trail[:, 0]) < 0).any():
         raise UserError(f"{path}: the trail has a non-finite value or goes back in time")

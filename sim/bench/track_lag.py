@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dompi.launch.monitor import TRACK_COLUMNS, read_tracks
+from dompi.launch.monitor import TRACK_COLUMNS, read_tracks, read_truth
 
 _X, _Y, _VX, _VY, _CONFIRMED = (TRACK_COLUMNS.index(c) for c in ("x", "y", "vx", "vy", "confirmed"))
 MATCH_M = 1.0           # a track this near a person is theirs
@@ -27,12 +27,11 @@ def track_lags(run_dir) -> np.ndarray | None:
     d = Path(run_dir)
     try:
         stamps, messages = read_tracks(d / "tracks.npz")
-        with np.load(d / "truth.npz") as z:
-            trail, people = z["trail"], z["people"]
+        trail, people = read_truth(d / "truth.npz")
     except (OSError, KeyError, ValueError):
         return None
     t_truth = trail[:, 0] if len(trail) else np.zeros(0)
-    if len(t_truth) < 2 or people.ndim != 3 or not people.shape[1]:
+    if len(t_truth) < 2 or not people.shape[1]:
         return np.zeros(0)
     out = []
     for at, rows in zip(stamps, messages):

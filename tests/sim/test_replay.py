@@ -86,7 +86,7 @@ def test_a_run_dir_without_a_trail_or_a_readable_name_is_refused(tmp_path):
     bad.mkdir()
     trail = np.zeros((3, 6))
     trail[:, 0] = [0.0, 0.1, 0.05]
-    np.savez(bad / "truth.npz", trail=trail)
+    np.savez(bad / "truth.npz", trail=trail, people=np.zeros((0, 0, 5)))   # as dompi up writes it
     with pytest.raises(UserError, match="back in time"):
         R.load_trail(bad)
     out = subprocess.run([sys.executable, "-m", "dompi", "bench", "replay", str(d), "--until", "1"],
