@@ -469,6 +469,8 @@ def _bench_live(bsub) -> None:
     p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE",
                    help="default: static same_direction_slow crossing_fast crossing_walk")
     p.add_argument("--runs", type=_positive_int, default=10, help="episodes per scenario (default 10)")
+    p.add_argument("--first-run", type=_nonneg_int, default=0,
+                   help="the first run's number (default 0): --first-run 5 --runs 5 is runs 5-9")
     p.add_argument("--split", default="eval", choices=["dev", "eval", "eval2"],
                    help="dev: batch seed 0, to look at; eval (default): seed 10^6, to report; "
                         "eval2: seed 2·10^6, a second held-out draw, only ever measured")

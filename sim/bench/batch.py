@@ -78,10 +78,10 @@ def run_one(task: tuple) -> EpisodeResult:
 
 def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
               tracks: str = "truth", progress: bool = True, safety: bool = False,
-              keep_all: bool = False) -> list[EpisodeResult]:
-    """Every (scenario, planner, run) episode; trajectories kept for run 0 only (for plots), or
-    for every run with ``keep_all``. ``safety`` puts the safety layer (config ``safety``)
-    between each planner and the robot."""
+              keep_all: bool = False, first_run: int = 0) -> list[EpisodeResult]:
+    """Every (scenario, planner, run) episode, runs ``first_run`` on; trajectories kept for the
+    first run only (for plots), or for every run with ``keep_all``. ``safety`` puts the safety
+    layer (config ``safety``) between each planner and the robot."""
     _config()  # fail on a bad parameter, file or name before starting any worker
     if safety:
         _safety_params()
@@ -90,8 +90,8 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
     for p in planners:
         make_planner(p)
     make_tracks(tracks)
-    tasks = [(s, p, r, seed, tracks, keep_all or r == 0, safety)
-             for s in scenarios for p in planners for r in range(runs)]
+    tasks = [(s, p, r, seed, tracks, keep_all or r == first_run, safety)
+             for s in scenarios for p in planners for r in range(first_run, first_run + runs)]
     results: dict[tuple, EpisodeResult] = {}
     bar = _progress(len(tasks), progress)
     if workers <= 1:

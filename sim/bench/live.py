@@ -161,16 +161,16 @@ def format_table(rows: list[dict], title: str) -> str:
     return "\n".join(out)
 
 
-def plot_live(episodes: list[dict], lockstep: list[EpisodeResult], path: str) -> None:
-    """Run 0 of every scenario: the live robot's ground-truth path beside the lockstep one."""
+def plot_live(episodes: list[dict], lockstep: list[EpisodeResult], path: str, run: int = 0) -> None:
+    """One run of every scenario: the live robot's ground-truth path beside the lockstep one."""
     from .plots import plot_trajectories
 
     both = []
     for e in episodes:
-        if e["run"] == 0 and e["trajectory"] is not None:
+        if e["run"] == run and e["trajectory"] is not None:
             both.append(dict(e, planner="live"))
     for e in lockstep:
-        if e.run == 0 and e.trajectory is not None:
+        if e.run == run and e.trajectory is not None:
             both.append(dict(e.to_dict(), planner="lockstep", pedestrian_tracks=None))
     if both:
         plot_trajectories(both, path, title=None)
@@ -188,7 +188,8 @@ def run(args) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     work = Path(args.run_dir or tempfile.mkdtemp(prefix="dompi-bench-live-"))
     work.mkdir(parents=True, exist_ok=True)
-    tasks = [(s, r) for s in scenarios for r in range(args.runs)]
+    first = args.first_run
+    tasks = [(s, r) for s in scenarios for r in range(first, first + args.runs)]
     episodes = []
     bar = tqdm(total=len(tasks), desc="live episodes", unit="ep", disable=args.no_progress,
                file=sys.stderr)
@@ -202,7 +203,7 @@ def run(args) -> int:
     if args.lockstep != "off":
         workers = args.workers or min(os.cpu_count() or 1, 2)
         lockstep = run_batch(scenarios, [planner], args.runs, seed, workers, args.lockstep,
-                             progress=not args.no_progress, safety=True)
+                             progress=not args.no_progress, safety=True, first_run=first)
     rows = []
     for s in scenarios:
         live = [e for e in episodes if e["source"] == s]
@@ -210,18 +211,20 @@ def run(args) -> int:
         rows.append({"scenario": live[0]["scenario"], "source": s, "live": _live_row(live),
                      "lockstep": _lockstep_row(lab) if lab else None, "lockstep_tracks": args.lockstep})
     title = (f"{planner}, live stack (no map, tracker in the loop) and lockstep, {args.split} split "
-             f"(batch seed {seed}), {args.runs} runs per scenario")
+             f"(batch seed {seed}), {args.runs} runs per scenario"
+             + (f" (runs {first}–{first + args.runs - 1})" if first else ""))
     table = format_table(rows, title)
     print(table)
     out.with_suffix(".md").write_text(table + "\n")
-    doc = {"command": {"scenario": scenarios, "runs": args.runs, "split": args.split, "seed": seed,
+    doc = {"command": {"scenario": scenarios, "runs": args.runs, "first_run": first,
+                       "split": args.split, "seed": seed,
                        "planner": planner, "lockstep": args.lockstep},
            "machine": {"cpu_count": os.cpu_count()}, "aggregate": rows,
            "live": [{k: v for k, v in e.items() if k not in PER_STEP} for e in episodes],
            "lockstep": [e.to_dict(skip=PER_STEP) for e in lockstep]}
     out.with_suffix(".json").write_text(json.dumps(doc, indent=1, sort_keys=True, default=str))
     if not args.no_plot:
-        plot_live(episodes, lockstep, str(out) + "_run0.png")
+        plot_live(episodes, lockstep, str(out) + f"_run{first}.png", first)
     print(f"\nwrote {out.with_suffix('.md')}, {out.with_suffix('.json')}; run directories in {work}",
           file=sys.stderr)
     failed = [e for e in episodes if e["outcome"] == "error"]

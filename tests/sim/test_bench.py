@@ -12,7 +12,7 @@ import pytest
 from dompi.planning import Command
 from services.planner.baselines.pure_pursuit import PurePursuit
 from sim import scenario
-from sim.bench.batch import aggregate, run_batch, to_json
+from sim.bench.batch import PER_STEP, aggregate, run_batch, to_json
 from sim.bench.episode import run_episode, stream
 from sim.bench.registry import TruthTracks
 
@@ -91,6 +91,21 @@ def test_same_seed_same_numbers_whatever_the_workers():
     other = run_batch(workers=1, **{**args, "seed": 12})
     c = strip_timing(json.loads(to_json(other, aggregate(other), {})))
     assert c != a, "a different seed must give different episodes"
+
+
+def test_a_later_first_run_draws_the_same_episodes_as_counting_up_to_them():
+    args = dict(scenarios=["crossing_walk"], planners=["pure_pursuit"], seed=11, workers=1,
+                progress=False)
+    all_three = run_batch(runs=3, **args)
+    last_two = run_batch(runs=2, first_run=1, **args)
+    assert [e.run for e in last_two] == [1, 2]
+    assert last_two[0].trajectory is not None and last_two[1].trajectory is None   # the first kept
+
+    def scored(e):
+        return strip_timing(json.loads(json.dumps(e.to_dict(skip=PER_STEP), default=str)))
+
+    assert [scored(e) for e in last_two] == [scored(e) for e in all_three[1:]]
+    assert scored(all_three[0]) != scored(all_three[1]), "runs must differ for this to tell"
 
 
 def test_bench_scenarios_cli_writes_table_json_and_plots(tmp_path):
