@@ -57,6 +57,9 @@ class _Run:
                          tolerance=episode.goal_tolerance_m)
         self.known_map = known_map
         self.static_map = episode.static.occupancy_grid(0.05) if known_map else None
+        # the route is the map's (a global planner on it): without a map, only the goal, and
+        # the planner's own straight line round what the scan shows, as live
+        self.route = episode.route if known_map else np.zeros((0, 3), dtype=np.float32)
 
     def take_scan(self) -> np.ndarray:
         self.scan, hits = self.lidar.scan(self.world, self.lidar_rng, stamp=self.world.t)
@@ -73,7 +76,7 @@ class _Run:
     def command(self) -> Command:
         r = self.world.robot
         obs = Observation(t=self.world.t, pose=np.array(r.pose), velocity=np.array([r.v, r.w]),
-                          goal=self.goal, path=self.episode.route, footprint=self.world.footprint,
+                          goal=self.goal, path=self.route, footprint=self.world.footprint,
                           scan=self.scan, scan_pose=self.scan_pose, tracks=self.current_tracks,
                           static_map=self.static_map)
         t0 = time.perf_counter()
@@ -133,7 +136,8 @@ def run_episode(episode: Episode, planner, tracks, run: int, seed: int,
     ``record`` keeps the pedestrians' positions at every step, for plots; ``observer(world,
     scan, tracks, planner, cmd)``, if given, sees every step before the world advances;
     ``safety`` (``SafetyParams``, or None for none) puts the safety layer between the planner
-    and the robot; ``known_map`` False gives the planner no map (live, the robot has none);
+    and the robot; ``known_map`` False gives the planner no map and no route, only the goal
+    (live, the robot has none);
     ``follow(t)``, if given, is a recorded run's robot state (x, y, θ, v, w) at time t, or None
     from when the planner drives: until then the robot moves as recorded while the planner,
     tracker and safety layer see everything and decide, unheeded (``dompi bench replay``)."""

@@ -129,3 +129,33 @@ def test_the_live_tracks_dompi_up_keeps_come_back_when_they_arrived_in_the_world
     assert (t.id, t.confirmed, t.hits) == (7, True, 5)
     np.testing.assert_allclose([t.x, t.y, t.vx, t.vy], [2.0, 4.0, 0.0, 1.0], atol=1e-12)
     np.testing.assert_allclose(np.diag(t.covariance), [0.04, 0.01, 0.2, 0.1], atol=1e-12)
+
+
+def test_without_a_map_the_planner_is_given_the_goal_and_no_route():
+    # the route is what a global planner makes on the map: a robot without one (live, and the
+    # replay as live) has only the goal, and plans its own straight line round what it sees
+    import dataclasses
+
+    from dompi.planning import Command
+
+    class Recorder:
+        name = "recorder"
+
+        def __init__(self):
+            self.paths, self.maps = [], []
+
+        def reset(self, rng):
+            pass
+
+        def plan(self, obs):
+            self.paths.append(len(obs.path))
+            self.maps.append(obs.static_map is not None)
+            return Command(0.0, 0.0)
+
+    episode = dataclasses.replace(scenario_episode(SCENARIO, SEED, RUN), timeout_s=0.3)
+    for known_map in (True, False):
+        rec = Recorder()
+        run_episode(episode, rec, make_tracks("truth"), RUN, SEED, _config(), record=False,
+                    known_map=known_map)
+        assert rec.paths and set(rec.maps) == {known_map}
+        assert set(rec.paths) == ({len(episode.route)} if known_map else {0}), rec.paths
