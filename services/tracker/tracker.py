@@ -147,7 +147,7 @@ class Tracker:
         step behind where they are at it. Then the track is predicted on to the stamp, as the
         others are. ``before``: its state at the last scan, from which it goes to that time."""
         z, R = np.array([d.x, d.y]), np.eye(2) * self._meas_var(d)
-        lag = 0.0 if d.time is None or before is None else min(max(stamp - d.time, 0.0), dt)
+        lag = 0.0 if before is None else min(max(stamp - d.time, 0.0), dt)
         if lag <= 0.0:
             t.kf.update(z, R=R)
             return
@@ -199,6 +199,9 @@ class Tracker:
         before = None if beam_times is None else [(t.kf.x.copy(), t.kf.P.copy()) for t in self.tracks]
         self._predict(dt)
         detections = self.detect(scan, pose, beam_times)
+        for d in detections:
+            if d.time is None:
+                d.time = stamp        # a scan taken at one instant: every return at its stamp
         pairs, unmatched_tracks, unmatched_dets = self._associate(detections)
         lc = self.p.lifecycle
         for i, j in pairs:
@@ -207,7 +210,7 @@ class Tracker:
             t.last_hit = stamp
             t.hits += 1
             t.history.append(stamp)
-            t.seen.append((stamp if d.time is None else d.time, d.x, d.y))
+            t.seen.append((d.time, d.x, d.y))
             t.static_run = t.static_run + 1 if d.static else 0
             t.evidence.append(d.evidence if self.memory is not None and self.memory.ready else None)
             # the radius: a running mean, its variance from the spread
@@ -218,7 +221,7 @@ class Tracker:
             d = detections[j]
             t = _Track(self.next_id, self._new_filter(d), d.radius, lc.initial_radius_var_m2, stamp, stamp)
             t.history.append(stamp)
-            t.seen.append((stamp if d.time is None else d.time, d.x, d.y))
+            t.seen.append((d.time, d.x, d.y))
             self.next_id += 1
             self.tracks.append(t)
         scan_period = scan.scan_time if scan.scan_time > 0 else 0.1
