@@ -8,8 +8,11 @@ again, on the costmap (Dijkstra over its cells, scipy's compiled graph search, w
 near obstacles so the path keeps to the middle), from the robot to the first point of the old
 path that is clear ``target_past_m`` past the blockage (the scan sees only a box's near face, and
 a rejoin just behind that face lies inside the box), and joined to the rest of the old path. At
-most once per ``min_interval_s``. When there is no way round inside the window, or the robot has not come
-``progress_m`` closer to the goal for ``stall_s``, the planner's status says ``blocked:`` and why.
+most once per ``min_interval_s``. Where that point cannot be reached (the old path ran through a
+wall into space the scan never saw, as a straight line does past an L-shaped corridor's inner
+corner), the path goes instead the way the window shows towards the goal, and on in a straight
+line. When there is no way round inside the window, or the robot has not come ``progress_m``
+closer to the goal for ``stall_s``, the planner's status says ``blocked:`` and why.
 """
 
 from __future__ import annotations
@@ -23,24 +26,24 @@ from scipy.sparse.csgraph import dijkstra
 from dompi.planning import Status
 
 from .params import ReplanParams
-from .reference_path import resample
+from .reference_path import resample, straight_line
 from .structure_memory import StructureMemory
 
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1))
 
 
-def grid_path(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: float,
-              coarsen: int = 2) -> list[tuple[int, int]] | None:
-    """Cells (row, col, in ``distance``'s grid) from start to goal keeping ``clearance_m`` from
-    lethal cells (``distance`` is metres to the nearest), or None. Searched on cells ``coarsen``
-    times larger; the start and goal may lie inside the clearance (a robot beside a wall)."""
+def _search(distance: np.ndarray, start_rc, goal_rc, clearance_m: float, coarsen: int):
+    """Dijkstra from the start over the grid's cells ``coarsen`` times larger that keep
+    ``clearance_m`` from lethal cells (the start and goal, where given, may lie inside it), with
+    a premium near obstacles: the path lengths (in coarse cells), predecessors and grid shape."""
     n0, m0 = distance.shape
     n, m = n0 // coarsen, m0 // coarsen
     d = distance[:n * coarsen, :m * coarsen].reshape(n, coarsen, m, coarsen).min(axis=(1, 3))
     s = (min(start_rc[0] // coarsen, n - 1), min(start_rc[1] // coarsen, m - 1))
-    g = (min(goal_rc[0] // coarsen, n - 1), min(goal_rc[1] // coarsen, m - 1))
     ok = d >= clearance_m
-    ok[s] = ok[g] = True
+    ok[s] = True
+    if goal_rc is not None:
+        ok[min(goal_rc[0] // coarsen, n - 1), min(goal_rc[1] // coarsen, m - 1)] = True
     premium = np.clip(1.0 - d / 1.0, 0.0, 1.0)          # up to +100 % within 1 m of obstacles
     idx = np.arange(n * m).reshape(n, m)
     rows, cols, weights = [], [], []
@@ -57,13 +60,50 @@ def grid_path(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: 
     graph = coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
                        shape=(n * m, n * m)).tocsr()
     dist, pred = dijkstra(graph, indices=idx[s], return_predecessors=True)
-    if not np.isfinite(dist[idx[g]]):
-        return None
-    out, k = [], idx[g]
+    return dist, pred, (n, m)
+
+
+def _cells(pred: np.ndarray, m: int, k: int, coarsen: int) -> list[tuple[int, int]]:
+    """The fine grid's cells (row, col) from the search's start to coarse cell ``k``."""
+    out = []
     while k >= 0:
         out.append((int(k // m) * coarsen + coarsen // 2, int(k % m) * coarsen + coarsen // 2))
         k = pred[k]
     return out[::-1]
+
+
+def grid_path(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: float,
+              coarsen: int = 2) -> list[tuple[int, int]] | None:
+    """Cells (row, col, in ``distance``'s grid) from start to goal keeping ``clearance_m`` from
+    lethal cells (``distance`` is metres to the nearest), or None. Searched on cells ``coarsen``
+    times larger; the start and goal may lie inside the clearance (a robot beside a wall)."""
+    dist, pred, (n, m) = _search(distance, start_rc, goal_rc, clearance_m, coarsen)
+    g = min(goal_rc[0] // coarsen, n - 1) * m + min(goal_rc[1] // coarsen, m - 1)
+    return _cells(pred, m, g, coarsen) if np.isfinite(dist[g]) else None
+
+
+def grid_toward(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: float,
+                coarsen: int = 2) -> tuple[list[tuple[int, int]], bool]:
+    """Cells from the start towards a goal (row, col of ``distance``'s grid, fractional; it
+    may lie off the grid): to the goal where it is on the grid and can be reached, else to the
+    reachable cell nearest the goal (at worst the start itself; of cells about as near, the one
+    the shortest way off), keeping ``clearance_m`` as :func:`grid_path` does; and whether they
+    end at the goal. Not the least path length plus the straight line on: past a wall that
+    line is always shorter than any way round it, and every cell but those at the wall loses."""
+    n0, m0 = distance.shape
+    gr, gc = goal_rc
+    on_grid = 0 <= gr < n0 and 0 <= gc < m0
+    dist, pred, (n, m) = _search(distance, start_rc, (int(gr), int(gc)) if on_grid else None,
+                                 clearance_m, coarsen)
+    if on_grid:
+        g = min(int(gr) // coarsen, n - 1) * m + min(int(gc) // coarsen, m - 1)
+        if np.isfinite(dist[g]):
+            return _cells(pred, m, g, coarsen), True
+    centre = np.arange(n * m)
+    rows, cols = centre // m * coarsen + coarsen / 2.0, centre % m * coarsen + coarsen / 2.0
+    # nearest the goal (fine cells), a path length's hundredth to break ties
+    total = np.hypot(rows - gr, cols - gc) + 0.01 * dist * coarsen
+    return _cells(pred, m, int(np.argmin(total)), coarsen), False
 
 
 class Replanner:
@@ -140,20 +180,48 @@ class Replanner:
         target = first + int(past[0])
         res = costmap.res
         cell = lambda x, y: (int((y - costmap.origin[1]) // res), int((x - costmap.origin[0]) // res))
-        cells = grid_path(costmap.distance, res, cell(pose[0], pose[1]),
-                          cell(path[target, 0], path[target, 1]), self.clearance_m)
+        start = cell(pose[0], pose[1])
+        cells = grid_path(costmap.distance, res, start, cell(path[target, 0], path[target, 1]),
+                          self.clearance_m)
         if cells is None:
+            return self._toward_goal(costmap, path, first, pose, start)
+        self.blocked = None
+        return np.vstack([self._detour(costmap, cells, pose, path[target, :2]),
+                          path[target + 1:]]).astype(np.float32)
+
+    def _detour(self, costmap, cells, pose, end) -> np.ndarray:
+        """The searched cells as a path (N×3) from the robot to ``end``."""
+        res = costmap.res
+        pts = np.array([[costmap.origin[0] + (c + 0.5) * res, costmap.origin[1] + (r + 0.5) * res]
+                        for r, c in cells])
+        pts[0] = pose[:2]
+        pts[-1] = end
+        return resample(pts[::2] if len(pts) > 4 else pts, self.spacing_m)
+
+    def _toward_goal(self, costmap, path, first: int, pose, start) -> np.ndarray | None:
+        """No way to a point past the blockage on the old path: that path may run through a
+        wall into space the scan never saw, the far side of an L-shaped corridor's inner
+        corner, so that every point past it is beyond the wall. Then the way in the window
+        towards the goal (the path's end): to it where it is in the window and can be reached,
+        else as far as the costmap shows and on in a straight line. Taken where it ends
+        ``progress_m`` nearer the goal than the blockage; else the path is blocked."""
+        res, origin = costmap.res, costmap.origin
+        goal = path[-1, :2].astype(np.float64)
+        cells, at_goal = grid_toward(costmap.distance, res, start,
+                                     ((goal[1] - origin[1]) / res, (goal[0] - origin[0]) / res),
+                                     self.clearance_m)
+        r, c = cells[-1]
+        end = goal if at_goal else np.array([origin[0] + (c + 0.5) * res, origin[1] + (r + 0.5) * res])
+        if len(cells) < 2 or np.hypot(*(end - goal)) > np.hypot(*(path[first, :2] - goal)) - self.p.progress_m:
             where = path[first]
             self.blocked = Status.BLOCKED.says(f"no way round the obstacle at ({where[0]:.1f}, "
                                                f"{where[1]:.1f}) in the local costmap")
             return None
         self.blocked = None
-        pts = np.array([[costmap.origin[0] + (c + 0.5) * res, costmap.origin[1] + (r + 0.5) * res]
-                        for r, c in cells])
-        pts[0] = pose[:2]
-        pts[-1] = path[target, :2]
-        detour = resample(pts[::2] if len(pts) > 4 else pts, self.spacing_m)
-        return np.vstack([detour, path[target + 1:]]).astype(np.float32)
+        detour = self._detour(costmap, cells, pose, end)
+        if at_goal:
+            return detour.astype(np.float32)
+        return np.vstack([detour, straight_line(end, goal, self.spacing_m)[1:]]).astype(np.float32)
 
     @staticmethod
     def _lookup(costmap, x, y) -> tuple[np.ndarray, np.ndarray]:

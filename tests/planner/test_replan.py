@@ -12,7 +12,7 @@ from dompi.msgs import Track
 from services.planner.costmap import LocalCostmap
 from services.planner.params import load_params
 from services.planner.reference_path import straight_line
-from services.planner.replan import Replanner, grid_path
+from services.planner.replan import Replanner, grid_path, grid_toward
 
 P = load_params()
 CLEARANCE = 0.25 + P.obstacles.collision_margin_m
@@ -206,3 +206,63 @@ def test_the_warm_up_leaves_nothing_in_the_memory():
     planner = MPPIPlanner(P)
     planner.warm_up(Footprint())
     assert planner.replanner is not None and len(planner.replanner.memory) == 0
+
+
+def l_corridor():
+    """Seen from inside, as a scan shows it: a corridor 2 m wide along x that turns north at
+    x 2..4. The inner corner's far side (x < 2, y > 1) was never seen, so it is free, and it
+    can be reached from nowhere inside the window."""
+    cm = costmap_with()
+    n, res = cm.n, cm.res
+    xs = cm.origin[0] + (np.arange(n) + 0.5) * res
+    ys = cm.origin[1] + (np.arange(n) + 0.5) * res
+    gx, gy = np.meshgrid(xs, ys)
+    lethal = (np.abs(gy + 1.0) < 0.05) & (gx < 4.05)                     # south wall
+    lethal |= (np.abs(gy - 1.0) < 0.05) & (gx < 2.05)                    # north wall, to the corner
+    lethal |= (np.abs(gx - 4.0) < 0.05) & (gy > -1.05)                   # the outer wall, north
+    lethal |= (np.abs(gx - 2.0) < 0.05) & (gy > 0.95)                    # the inner wall, north
+    from scipy.ndimage import distance_transform_edt
+    cm.marks = lethal.astype(np.uint8)
+    cm.distance = (distance_transform_edt(~lethal) * res).astype(np.float32)
+    return cm
+
+
+def test_a_line_through_an_l_corridors_inner_corner_goes_round_it_towards_the_goal():
+    # live, without a map: the straight line to a goal round the corner runs through the
+    # inner wall, and every point past that wall in the window lies in space that cannot be
+    # reached. The path goes the way the window shows towards the goal instead, not blocked
+    cm = l_corridor()
+    goal = (3.0, 6.0)                                                    # beyond the window
+    line = straight_line((0.0, 0.0), goal, 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    new = rp.check(0.0, line, 0, (0.0, 0.0, 0.0), cm)
+    assert new is not None and rp.blocked is None
+    assert np.hypot(*(new[0, :2] - [0.0, 0.0])) < 0.1 and np.allclose(new[-1, :2], goal)
+    inside = new[(np.abs(new[:, 0] - cm.origin[0] - 4.0) < 3.9) & (np.abs(new[:, 1] - cm.origin[1] - 4.0) < 3.9)]
+    assert clearance_along(cm, inside).min() >= CLEARANCE - cm.res       # clear while it is seen
+    leg = new[(new[:, 1] > 1.5) & (new[:, 1] < 3.8)]
+    assert len(leg) and leg[:, 0].min() > 2.0 + CLEARANCE - cm.res and leg[:, 0].max() < 4.0 - CLEARANCE + cm.res
+    # a goal in the window is gone to; a wall across everything is still blocked (above)
+    near = straight_line((0.0, 0.0), (3.0, 3.0), 0.05)
+    to_goal = Replanner(P.replan, CLEARANCE, 0.05).check(0.0, near, 0, (0.0, 0.0, 0.0), cm)
+    assert to_goal is not None and np.allclose(to_goal[-1, :2], (3.0, 3.0))
+    assert clearance_along(cm, to_goal).min() >= CLEARANCE - cm.res
+
+
+def test_grid_toward_ends_at_a_goal_it_reaches_else_nearest_it():
+    cm = l_corridor()
+    res = cm.res
+    at = lambda x, y: ((y - cm.origin[1]) / res, (x - cm.origin[0]) / res)
+    start = tuple(int(v) for v in at(0.0, 0.0))
+    cells, reached = grid_toward(cm.distance, res, start, at(3.0, 3.0), CLEARANCE)
+    assert reached and abs(cells[-1][0] - at(3.0, 3.0)[0]) <= 2 and abs(cells[-1][1] - at(3.0, 3.0)[1]) <= 2
+    cells, reached = grid_toward(cm.distance, res, start, at(3.0, 6.0), CLEARANCE)   # off the grid
+    y_end = cm.origin[1] + (cells[-1][0] + 0.5) * res
+    x_end = cm.origin[0] + (cells[-1][1] + 0.5) * res
+    assert not reached and y_end > 3.7 and 2.0 < x_end < 4.0             # up the corridor's leg
+    # the goal behind the inner wall, in the corner's unseen far side: not reached, and the
+    # cell nearest it that can be, not one through the wall
+    cells, reached = grid_toward(cm.distance, res, start, at(1.0, 2.0), CLEARANCE)
+    assert not reached
+    r, c = cells[-1]
+    assert cm.distance[r, c] >= CLEARANCE - res and cm.origin[1] + (r + 0.5) * res < 1.0
