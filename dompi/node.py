@@ -27,6 +27,7 @@ import os
 import queue
 import re
 import signal
+import sys
 import threading
 import time
 from collections import deque
@@ -308,6 +309,8 @@ class Node:
             # a Zenoh close that hangs would also hang the interpreter's exit; the hooks have
             # run and the logs are flushed, so the process ends now, as SIGTERM asked
             logging.shutdown()
+            for stream in (sys.stdout, sys.stderr):
+                stream.flush()
             os._exit(0)
 
     def start(self) -> "Node":
