@@ -500,19 +500,18 @@ class Node:
             session, self._session = self._session, None
             if session is None:
                 return
+            entities = [sub.zenoh_subscriber for sub in self._subs if sub.zenoh_subscriber is not None]
             for sub in self._subs:
-                if sub.zenoh_subscriber is not None:
-                    sub.zenoh_subscriber.undeclare()
-                    sub.zenoh_subscriber = None
-            for entity in (self._stats_queryable, self._token, *self._publishers.values(), *self._watch_subs):
-                if entity is not None:
-                    entity.undeclare()
+                sub.zenoh_subscriber = None
+            entities += [e for e in (self._stats_queryable, self._token, *self._publishers.values(),
+                                     *self._watch_subs) if e is not None]
             self._stats_queryable = self._token = None
             self._publishers.clear()
             self._watch_subs.clear()
         # Zenoh's close can block for seconds (a link mid-reconnect or losing packets waits out
-        # its own timeout); a service must still end promptly on SIGTERM, so the wait is bounded
-        closer = threading.Thread(target=self._close_session, args=(session,),
+        # its own timeout), and so can an undeclare, which tells the router; a service must still
+        # end promptly on SIGTERM, so the wait for both is bounded
+        closer = threading.Thread(target=self._close_session, args=(session, entities),
                                   name=f"close-{self.name}", daemon=True)
         closer.start()
         closer.join(self.config.node.close_timeout_s)
@@ -523,8 +522,12 @@ class Node:
             return
         self.log.info("closed")
 
-    def _close_session(self, session) -> None:
+    def _close_session(self, session, entities) -> None:
+        """Undeclare ``entities`` (subscribers, publishers, the token, the queryable), then
+        close ``session``; on the closer thread that :meth:`close` waits a bounded time for."""
         try:
+            for entity in entities:
+                entity.undeclare()
             session.close()
         except zenoh.ZError as exc:
             self.log.warning("zenoh session close: %s", exc)

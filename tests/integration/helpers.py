@@ -41,8 +41,8 @@ def hang_close() -> None:
     import threading
 
     class HangingClose(Node):
-        def _close_session(self, session) -> None:
-            super()._close_session(session)
+        def _close_session(self, session, entities) -> None:
+            super()._close_session(session, entities)
             threading.Event().wait()
 
     node = HangingClose("hang_close")
