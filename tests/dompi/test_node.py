@@ -41,20 +41,28 @@ def test_handler_errors_are_counted_and_later_messages_still_arrive(make_node):
     pub, sub = make_node("p"), make_node("s")
     got = []
 
+    probes = []
+
     def handler(msg):
+        if msg.v == 0.0:
+            probes.append(msg.seq)
+            return
         if msg.v < 0:
             raise RuntimeError("boom")
         got.append(msg.v)
 
     s = sub.subscribe("cmd_vel", CmdVel, handler)
     connect(pub, sub, "cmd_vel")
+    # the route can still be settling when the publisher first matches: a probe through
+    # first, so that none of those below is lost on the way and miscounted as the handler's
+    assert wait_until(lambda: pub.publish("cmd_vel", CmdVel(v=0.0)) or bool(probes), interval=0.05)
     for v in (0.1, -1.0, 0.2, -1.0, 0.3):
         pub.publish("cmd_vel", CmdVel(v=v))
         time.sleep(0.01)
     assert wait_until(lambda: len(got) == 3)
     assert got == [0.1, 0.2, 0.3]
     assert s.counters.handler_errors == 2
-    assert s.counters.handled == 3
+    assert wait_until(lambda: s.counters.handled == 3 + len(probes))   # probes still in flight too
 
 
 def test_a_full_queue_drops_the_oldest_and_counts_it(make_node):
