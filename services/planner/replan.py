@@ -72,7 +72,7 @@ def _cells(pred: np.ndarray, m: int, k: int, coarsen: int) -> list[tuple[int, in
     return out[::-1]
 
 
-def grid_path(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: float,
+def grid_path(distance: np.ndarray, start_rc, goal_rc, clearance_m: float,
               coarsen: int = 2) -> list[tuple[int, int]] | None:
     """Cells (row, col, in ``distance``'s grid) from start to goal keeping ``clearance_m`` from
     lethal cells (``distance`` is metres to the nearest), or None. Searched on cells ``coarsen``
@@ -82,7 +82,7 @@ def grid_path(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: 
     return _cells(pred, m, g, coarsen) if np.isfinite(dist[g]) else None
 
 
-def grid_toward(distance: np.ndarray, res: float, start_rc, goal_rc, clearance_m: float,
+def grid_toward(distance: np.ndarray, start_rc, goal_rc, clearance_m: float,
                 coarsen: int = 2) -> tuple[list[tuple[int, int]], bool]:
     """Cells from the start towards a goal (row, col of ``distance``'s grid, fractional; it
     may lie off the grid): to the goal where it is on the grid and can be reached, else to the
@@ -181,7 +181,7 @@ class Replanner:
         res = costmap.res
         cell = lambda x, y: (int((y - costmap.origin[1]) // res), int((x - costmap.origin[0]) // res))
         start = cell(pose[0], pose[1])
-        cells = grid_path(costmap.distance, res, start, cell(path[target, 0], path[target, 1]),
+        cells = grid_path(costmap.distance, start, cell(path[target, 0], path[target, 1]),
                           self.clearance_m)
         if cells is None:
             return self._toward_goal(costmap, path, first, pose, start)
@@ -207,7 +207,7 @@ class Replanner:
         ``progress_m`` nearer the goal than the blockage; else the path is blocked."""
         res, origin = costmap.res, costmap.origin
         goal = path[-1, :2].astype(np.float64)
-        cells, at_goal = grid_toward(costmap.distance, res, start,
+        cells, at_goal = grid_toward(costmap.distance, start,
                                      ((goal[1] - origin[1]) / res, (goal[0] - origin[0]) / res),
                                      self.clearance_m)
         r, c = cells[-1]

@@ -166,10 +166,10 @@ def test_grid_path_goes_round_and_fails_when_shut():
     cm = costmap_with(box=(1.5, -1.0, 2.5, 1.0))
     res = cm.res
     cell = lambda x, y: (int((y - cm.origin[1]) // res), int((x - cm.origin[0]) // res))
-    cells = grid_path(cm.distance, res, cell(0.0, 0.0), cell(3.5, 0.0), CLEARANCE)
+    cells = grid_path(cm.distance, cell(0.0, 0.0), cell(3.5, 0.0), CLEARANCE)
     assert cells is not None and cells[0][0] == cell(0.0, 0.0)[0] // 2 * 2 + 1
     shut = costmap_with(wall_x=2.0)
-    assert grid_path(shut.distance, res, cell(0.0, 0.0), cell(3.5, 0.0), CLEARANCE) is None
+    assert grid_path(shut.distance, cell(0.0, 0.0), cell(3.5, 0.0), CLEARANCE) is None
 
 
 def test_standard_mppi_without_path_or_map_drives_round_the_box_of_static():
@@ -254,15 +254,15 @@ def test_grid_toward_ends_at_a_goal_it_reaches_else_nearest_it():
     res = cm.res
     at = lambda x, y: ((y - cm.origin[1]) / res, (x - cm.origin[0]) / res)
     start = tuple(int(v) for v in at(0.0, 0.0))
-    cells, reached = grid_toward(cm.distance, res, start, at(3.0, 3.0), CLEARANCE)
+    cells, reached = grid_toward(cm.distance, start, at(3.0, 3.0), CLEARANCE)
     assert reached and abs(cells[-1][0] - at(3.0, 3.0)[0]) <= 2 and abs(cells[-1][1] - at(3.0, 3.0)[1]) <= 2
-    cells, reached = grid_toward(cm.distance, res, start, at(3.0, 6.0), CLEARANCE)   # off the grid
+    cells, reached = grid_toward(cm.distance, start, at(3.0, 6.0), CLEARANCE)   # off the grid
     y_end = cm.origin[1] + (cells[-1][0] + 0.5) * res
     x_end = cm.origin[0] + (cells[-1][1] + 0.5) * res
     assert not reached and y_end > 3.7 and 2.0 < x_end < 4.0             # up the corridor's leg
     # the goal behind the inner wall, in the corner's unseen far side: not reached, and the
     # cell nearest it that can be, not one through the wall
-    cells, reached = grid_toward(cm.distance, res, start, at(1.0, 2.0), CLEARANCE)
+    cells, reached = grid_toward(cm.distance, start, at(1.0, 2.0), CLEARANCE)
     assert not reached
     r, c = cells[-1]
     assert cm.distance[r, c] >= CLEARANCE - res and cm.origin[1] + (r + 0.5) * res < 1.0
