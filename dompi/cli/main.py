@@ -440,6 +440,10 @@ def _bench_encounters(bsub) -> None:
                         "(planner.service.variant in config/params.yaml)")
     p.add_argument("--safety", default="on", choices=["on", "off"],
                    help="the safety layer between planner and robot (default on, as on the robot)")
+    p.add_argument("--map", default="on", choices=["on", "off"],
+                   help="on (default): the planner and the tracker have the building's map and "
+                        "the planner its route, as a robot with a map has; off: no map, only the "
+                        "goal, as the live bench (dompi bench live) runs")
     p.add_argument("--ranges", metavar="FILE", default="",
                    help="a dev probe: a YAML file shaped like families.yaml whose keys replace its "
                         "ranges (e.g. sim/encounters/probes/narrow_corridor_head_on.yaml); only "

@@ -53,24 +53,28 @@ def _safety_params():
 
 
 def run_one(task: tuple) -> EpisodeResult:
-    """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory, safety)."""
-    scenario_name, planner_name, run, seed, tracks, keep, safety = task
+    """One episode in a worker: (scenario, planner, run, seed, tracks, keep_trajectory, safety,
+    known_map)."""
+    scenario_name, planner_name, run, seed, tracks, keep, safety, known_map = task
     episode = scenario_episode(scenario_name, seed, run)
     planner = None
     try:
         planner = make_planner(planner_name)
-        result = run_episode(episode, planner, make_tracks(tracks), run, seed, _config(),
-                             record=keep, safety=_safety_params() if safety else None)
+        result = run_episode(episode, planner, make_tracks(tracks, known_map), run, seed, _config(),
+                             record=keep, safety=_safety_params() if safety else None,
+                             known_map=known_map)
     except Exception as exc:  # one planner crash must not lose the batch: it is a result
         import traceback
 
-        return EpisodeResult.failed(scenario_name, planner_name, run, seed, tracks, safety, exc,
-                                    traceback.format_exc())
+        failed = EpisodeResult.failed(scenario_name, planner_name, run, seed, tracks, safety, exc,
+                                      traceback.format_exc())
+        failed.known_map = known_map
+        return failed
     finally:
         if planner is not None and hasattr(planner, "close"):
             planner.close()
     result.planner, result.run, result.tracks, result.safety_layer = planner_name, run, tracks, safety
-    result.source, result.meta = scenario_name, episode.meta
+    result.source, result.meta, result.known_map = scenario_name, episode.meta, known_map
     if not keep:
         result.trajectory = result.pedestrian_tracks = None
     return result
@@ -78,10 +82,12 @@ def run_one(task: tuple) -> EpisodeResult:
 
 def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, workers: int,
               tracks: str = "truth", progress: bool = True, safety: bool = False,
-              keep_all: bool = False, first_run: int = 0) -> list[EpisodeResult]:
+              keep_all: bool = False, first_run: int = 0, known_map: bool = True) -> list[EpisodeResult]:
     """Every (scenario, planner, run) episode, runs ``first_run`` on; trajectories kept for the
     first run only (for plots), or for every run with ``keep_all``. ``safety`` puts the safety
-    layer (config ``safety``) between each planner and the robot."""
+    layer (config ``safety``) between each planner and the robot. ``known_map`` False: neither
+    the planner nor the tracker has the building's map, and the planner has only the goal, no
+    route (as the live bench runs)."""
     _config()  # fail on a bad parameter, file or name before starting any worker
     if safety:
         _safety_params()
@@ -90,7 +96,7 @@ def run_batch(scenarios: list[str], planners: list[str], runs: int, seed: int, w
     for p in planners:
         make_planner(p)
     make_tracks(tracks)
-    tasks = [(s, p, r, seed, tracks, keep_all or r == first_run, safety)
+    tasks = [(s, p, r, seed, tracks, keep_all or r == first_run, safety, known_map)
              for s in scenarios for p in planners for r in range(first_run, first_run + runs)]
     results: dict[tuple, EpisodeResult] = {}
     bar = _progress(len(tasks), progress)

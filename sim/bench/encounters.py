@@ -4,7 +4,8 @@ Every family of sim/encounters/ (or those named), N runs each on one split of th
 the service's planner and the safety layer between it and the robot, as on the robot. The
 tracker and the planner get what the robot has: the simulated scan, the odometry (the true
 pose: the sim has no slip), the building's map (walls, shelves, occluders) and the route a
-global planner would give; never the people's true positions. Writes OUT.md (the table),
+global planner would give (``--map off``: neither, only the goal, as the live bench runs); never
+the people's true positions. Writes OUT.md (the table),
 OUT.json (aggregate and every episode) and OUT_<family>.png (each family's worst run).
 """
 
@@ -172,12 +173,14 @@ def run(args) -> int:
                         "split is families.yaml's own draw)")
     keys = [key(f, args.people, ranges) for f in families]
     episodes = run_batch(keys, [planner], runs, seed, workers, args.tracks,
-                         progress=not args.no_progress, safety=args.safety == "on", keep_all=True)
+                         progress=not args.no_progress, safety=args.safety == "on", keep_all=True,
+                         known_map=args.map == "on")
     if args.foresight:
         judge_contacts(episodes, workers, not args.no_progress)
     rows = aggregate(episodes)
     title = (f"{planner}, {args.people} people, tracks: {args.tracks}, safety layer {args.safety}, "
-             f"{args.split} split (batch seed {seed}), {runs} runs per family"
+             + ("no map (the goal only, as live), " if args.map == "off" else "")
+             + f"{args.split} split (batch seed {seed}), {runs} runs per family"
              + (f", ranges from {ranges}" if ranges else ""))
     table = format_table(rows, title)
     print(table)
@@ -186,7 +189,8 @@ def run(args) -> int:
     out.with_suffix(".md").write_text(table + "\n")
     command = {"family": families, "runs": runs, "split": args.split, "seed": seed,
                "people": args.people, "tracks": args.tracks, "planner": planner,
-               "safety": args.safety, "foresight": args.foresight, "ranges": ranges or None}
+               "safety": args.safety, "map": args.map, "foresight": args.foresight,
+               "ranges": ranges or None}
     out.with_suffix(".json").write_text(to_json(episodes, rows, command))
     figures = [] if args.no_plot else plot_worst(episodes, rows, str(out))
     print(f"\nwrote {out.with_suffix('.md')}, {out.with_suffix('.json')}"

@@ -142,7 +142,7 @@ def replay(run_dir: Path, until_s: float, scenario: str, seed: int, run: int,
         if hasattr(p, "close"):
             p.close()
     result.planner, result.run, result.tracks, result.safety_layer = name, run, tracks, True
-    result.source, result.meta = scenario, episode.meta
+    result.source, result.meta, result.known_map = scenario, episode.meta, known_map
     return result
 
 

@@ -49,6 +49,7 @@ class EpisodeResult:
     run: int = 0
     tracks: str = ""                           # truth, tracker, none
     safety_layer: bool = False
+    known_map: bool = True                     # the building's map and route given (False: goal only)
     source: str = ""                           # the scenario's name or file, to draw it again
     meta: dict = field(default_factory=dict)   # the episode's drawn parameters (encounters)
     foresight: dict | None = None              # a contact judged: could it be avoided? (foresight.py)

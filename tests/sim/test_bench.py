@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from dompi.planning import Command
@@ -91,6 +92,35 @@ def test_same_seed_same_numbers_whatever_the_workers():
     other = run_batch(workers=1, **{**args, "seed": 12})
     c = strip_timing(json.loads(to_json(other, aggregate(other), {})))
     assert c != a, "a different seed must give different episodes"
+
+
+def test_a_batch_without_the_map_runs_its_episodes_as_the_live_bench_does(monkeypatch):
+    # known_map False reaches every episode: each is the one run_episode gives without the map,
+    # its tracker made without it too, and on an L-shaped route (eval overtaken 5) it is not the
+    # one with the map, whose route turns where the goal-only straight line does not
+    import sim.bench.batch as B
+    from sim.bench.batch import _config, _safety_params, scenario_episode
+    from sim.bench.registry import make_tracks
+
+    made = []
+    monkeypatch.setattr(B, "make_tracks", lambda name, known_map=True: made.append(known_map)
+                        or make_tracks(name, known_map))
+
+    name, seed, run = "encounter:overtaken", 1_000_000, 5
+    assert scenario_episode(name, seed, run).meta["turn"], "the drawing must turn for this to tell"
+    args = dict(scenarios=[name], planners=["pure_pursuit"], runs=1, seed=seed, workers=1,
+                tracks="tracker", progress=False, safety=True, first_run=run)
+    without = run_batch(known_map=False, **args)[0]
+    assert made[-1] is False, "the episode's tracker was given the map"
+    with_map = run_batch(**args)[0]
+    assert made[-1] is True
+    assert (without.known_map, with_map.known_map) == (False, True)
+    direct = run_episode(scenario_episode(name, seed, run), PurePursuit(), make_tracks("tracker", False),
+                         run, seed, _config(), safety=_safety_params(), known_map=False)
+    assert without.outcome == direct.outcome
+    np.testing.assert_array_equal(without.trajectory, direct.trajectory)
+    assert without.trajectory.shape != with_map.trajectory.shape or \
+        not np.array_equal(without.trajectory, with_map.trajectory)
 
 
 def test_a_later_first_run_draws_the_same_episodes_as_counting_up_to_them():
