@@ -27,6 +27,7 @@ import os
 import queue
 import re
 import signal
+import socket
 import sys
 import threading
 import time
@@ -297,14 +298,18 @@ class Node:
 
     def spin(self, install_signals: bool = True) -> None:
         """Connect, then dispatch in this thread until SIGINT/SIGTERM or :meth:`stop`; then close."""
+        unwatch = None
         if install_signals and threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, self._on_signal)
             signal.signal(signal.SIGTERM, self._on_signal)
+            unwatch = self._watch_signals()
         try:
             if self.open():
                 self._dispatch_until_stopped()
         finally:
             self.close()
+            if unwatch is not None:
+                unwatch()
         if self.close_abandoned:
             # a Zenoh close that hangs would also hang the interpreter's exit; the hooks have
             # run and the logs are flushed, so the process ends now, as SIGTERM asked
@@ -334,6 +339,46 @@ class Node:
     def _on_signal(self, signum, _frame) -> None:
         # Only a flag: locks here could deadlock against the interrupted thread.
         self._stopping = True
+
+    def _watch_signals(self) -> Callable[[], None]:
+        """A second way for SIGINT/SIGTERM to reach the loop: CPython's C handler writes each
+        signal's number to the wakeup fd from whichever thread the kernel picked, and a thread
+        reading it stops the node. The Python handler runs only once the main thread's eval
+        loop is told to, and that can be missed (seen in CI: a node still dispatching 5 s after
+        SIGTERM, its handler never run; why is not known). Returns the undo."""
+        reader, writer = socket.socketpair()
+        writer.setblocking(False)
+        try:
+            previous = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
+        except ValueError:                 # not the main thread of the main interpreter
+            reader.close()
+            writer.close()
+            return lambda: None
+        wanted = {int(signal.SIGINT), int(signal.SIGTERM)}
+
+        def watch() -> None:
+            while True:
+                try:
+                    data = reader.recv(64)
+                except OSError:
+                    return
+                if not data:
+                    return
+                if wanted & set(data):
+                    self.stop()
+
+        threading.Thread(target=watch, name=f"dompi-{self.name}-signals", daemon=True).start()
+
+        def undo() -> None:
+            signal.set_wakeup_fd(previous)
+            try:
+                reader.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+            reader.close()
+            writer.close()
+
+        return undo
 
     def _dispatch_until_stopped(self) -> None:
         while not self._stopping:

@@ -50,6 +50,18 @@ def hang_close() -> None:
     node.spin()
 
 
+def deaf() -> None:
+    """Tick like `idle`, but a Python signal handler that never gets to run, as when another
+    thread clears the main thread's call to run it: SIGTERM must still end the process."""
+    class Deaf(Node):
+        def _on_signal(self, signum, _frame) -> None:
+            pass
+
+    node = Deaf("deaf")
+    node.timer(0.2, lambda: print("tick", flush=True))
+    node.spin()
+
+
 def sub() -> None:
     """Print one JSON line per valid message received, on any sample topic."""
     node = Node("sub")
@@ -301,7 +313,7 @@ def latency_watch() -> None:
 
 if __name__ == "__main__":
     role, *args = sys.argv[1:]
-    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle, "hang_close": hang_close,
+    {"pub": pub, "sub": sub, "garbage": garbage, "idle": idle, "hang_close": hang_close, "deaf": deaf,
      "kinematic_base": kinematic_base, "walker_scans": walker_scans, "cmd_pub": cmd_pub,
      "scan_pub": scan_pub, "slalom_driver": slalom_driver, "truth_watch": truth_watch,
      "latency_watch": latency_watch}[role](*args)

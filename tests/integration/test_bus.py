@@ -119,6 +119,16 @@ def test_sigterm_ends_a_node_whose_zenoh_close_hangs(spawn):
     assert "Traceback" not in err
 
 
+def test_sigterm_ends_a_node_whose_python_signal_handler_never_runs(spawn):
+    # the wakeup fd, written by CPython's C handler on whichever thread took the signal, stops
+    # the node without the main thread's handler (without it this node never ends: inf)
+    node = spawn("deaf")
+    assert node.wait_for("tick")
+    assert node.terminate_timed() < 2.0
+    assert node.popen.returncode == 0
+    assert "Traceback" not in node.stderr()
+
+
 def test_router_process_stops_on_sigterm(tmp_path):
     router = RouterProcess(log_path=tmp_path / "r.log").start()
     t0 = time.monotonic()
