@@ -66,10 +66,8 @@ def run_one(task: tuple) -> EpisodeResult:
     except Exception as exc:  # one planner crash must not lose the batch: it is a result
         import traceback
 
-        failed = EpisodeResult.failed(scenario_name, planner_name, run, seed, tracks, safety, exc,
-                                      traceback.format_exc())
-        failed.known_map = known_map
-        return failed
+        return EpisodeResult.failed(scenario_name, planner_name, run, seed, tracks, safety, exc,
+                                    traceback.format_exc(), known_map)
     finally:
         if planner is not None and hasattr(planner, "close"):
             planner.close()

@@ -58,10 +58,10 @@ class EpisodeResult:
 
     @classmethod
     def failed(cls, scenario: str, planner: str, run: int, seed: int, tracks: str, safety: bool,
-               exc: BaseException, trace: str) -> "EpisodeResult":
+               exc: BaseException, trace: str, known_map: bool = True) -> "EpisodeResult":
         """A planner that crashed is a result of the batch, not the batch's end."""
         return cls(scenario=scenario, seed=seed, outcome="error", planner=planner, run=run,
-                   tracks=tracks, safety_layer=safety, source=scenario,
+                   tracks=tracks, safety_layer=safety, known_map=known_map, source=scenario,
                    error=f"{type(exc).__name__}: {exc}", traceback=trace)
 
     def to_dict(self, skip: frozenset[str] = frozenset()) -> dict:
