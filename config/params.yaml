@@ -253,6 +253,7 @@ tracker:
     max_radius_m: 0.60
     prior_radius_m: 0.30
     min_arc_points: 6
+    prior_line_max_ratio: 0.5     # prior circle behind the points' line when they lie on one
   filter:                         # constant-velocity Kalman filter (filterpy)
     accel_std_mps2: 1.0           # white-noise acceleration
     measurement_std_m: 0.04

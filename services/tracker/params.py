@@ -34,6 +34,9 @@ class CircleParams:
     max_radius_m: float = param(0.60, gt=0.0)
     prior_radius_m: float = param(0.30, gt=0.0)       # used when the arc is too short to fit
     min_arc_points: int = param(6, ge=3)
+    # the prior circle sits behind the points' line (along its normal) when their spread across
+    # it is at most this share of their spread along it; more scattered: behind the nearest point
+    prior_line_max_ratio: float = param(0.5, ge=0.0)
 
 
 @dataclass(frozen=True)

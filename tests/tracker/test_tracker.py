@@ -62,6 +62,25 @@ def test_centre_is_placed_behind_the_visible_surface_when_the_arc_is_short():
     assert abs(c.x - 9.0) < 0.05, "the centre must lie a radius behind the near surface"
 
 
+def test_a_piece_of_wall_seen_at_a_grazing_angle_gives_a_circle_inside_the_wall():
+    # four returns on the wall y = 1.15 about 4 m ahead, where the beams meet it at 16°: behind
+    # them along the line of sight, the prior circle would stand 0.2 m out into the corridor
+    pts = np.column_stack([np.linspace(4.0, 4.3, 4), np.full(4, 1.15)])
+    c = fit_circle(pts, (0.0, 0.0), CircleParams())
+    assert not c.fitted
+    assert c.y - c.radius > 1.15 - 0.01, f"the circle stands {1.15 - (c.y - c.radius):.2f} m out"
+
+
+def test_a_half_hidden_arc_puts_the_prior_circle_where_the_body_is():
+    # the visible third of a body's near side, off to one side of the line of sight (the rest
+    # hidden): its centre lies along the arc's own normal, not behind the nearest return
+    a = np.radians(np.linspace(120.0, 160.0, 5))
+    pts = np.column_stack([3.0 + 0.25 * np.cos(a), 0.25 * np.sin(a)])
+    c = fit_circle(pts, (0.0, 0.0), CircleParams(prior_radius_m=0.25, min_arc_points=20))
+    assert not c.fitted
+    assert math.hypot(c.x - 3.0, c.y) < 0.02
+
+
 def test_adaptive_breakpoints_split_two_people_but_not_one_with_a_dropout():
     apart = scan_of([(3.0, 0.5, 0.3), (3.0, -0.5, 0.3)])
     assert len(segment(apart, POSE, SegmentationParams())) == 2
