@@ -74,8 +74,8 @@ def _rms_residual(points, cx, cy, r):
 @njit(cache=True)
 def _prior_centre(points, sx, sy, r, max_ratio):
     """The prior circle's centre: r behind the points' front along their line's normal, away from
-    the sensor, when their spread across the line is at most ``max_ratio`` × their spread along it; else r
-    behind the nearest point along its ray."""
+    the sensor, when their spread across the line is at most ``max_ratio`` × their spread along
+    it; else r behind the nearest point along its ray."""
     n = points.shape[0]
     mx, my = points[:, 0].sum() / n, points[:, 1].sum() / n
     sxx = syy = sxy = 0.0

@@ -50,6 +50,8 @@ class TrackerService:
 
         import numpy as np
 
+        from .circle_fit import fit_circle
+
         t0 = time.perf_counter()
         angles = -math.pi + 2 * math.pi / 800 * np.arange(800)
         for k in range(6):
@@ -58,6 +60,8 @@ class TrackerService:
             disc = b * b - (cx * cx + cy * cy - r * r)
             ranges = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0.0)), np.inf).astype(np.float32)
             self.tracker.update(Scan(stamp=1.0 + 0.1 * k, ranges=ranges), (0.0, 0.0, 0.0))
+        # a piece too short to fit (a wall seen edge-on) takes the prior circle's own kernel
+        fit_circle(np.array([[4.0, 1.15], [4.1, 1.15], [4.2, 1.15]]), (0.0, 0.0), params.circle)
         if self.tracker.memory is not None:   # judged only once 1.2 s are remembered: compile now
             self.tracker.memory.evidence(np.zeros((1, 2)))
         self.tracker = Tracker(params)

@@ -47,6 +47,7 @@ def _warm_up() -> None:
 
     a = np.linspace(-1.0, 1.0, 12)
     fit_circle(np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)]), (0.0, 0.0), CircleParams())
+    fit_circle(np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)])[:3], (0.0, 0.0), CircleParams())
 
 
 def run_episode(name: str, run: int, seed: int) -> dict:
