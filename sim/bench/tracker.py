@@ -46,8 +46,9 @@ def _warm_up() -> None:
     from services.tracker.params import CircleParams
 
     a = np.linspace(-1.0, 1.0, 12)
-    fit_circle(np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)]), (0.0, 0.0), CircleParams())
-    fit_circle(np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)])[:3], (0.0, 0.0), CircleParams())
+    arc = np.column_stack([3 - 0.3 * np.cos(a), 0.3 * np.sin(a)])
+    fit_circle(arc, (0.0, 0.0), CircleParams())
+    fit_circle(arc[:3], (0.0, 0.0), CircleParams())     # too short to fit: the prior's kernel
 
 
 def run_episode(name: str, run: int, seed: int) -> dict:
