@@ -52,6 +52,7 @@ class MPPIPlanner:
         self._scan_stamp = None
         self._path_source = None
         self._window: PathWindow | None = None
+        self._followed = None        # (window, the lane's shift of its path ahead) last cycle
         self.last = None  # the last CycleResult, for LocalPlan messages
         self.last_cycle_ms = float("nan")
 
@@ -72,6 +73,7 @@ class MPPIPlanner:
         self._scan_stamp = None
         self._path_source = None
         self._window = None
+        self._followed = None
         self.last = None
         if self.lane is not None:
             self.lane.reset()
@@ -169,8 +171,11 @@ class MPPIPlanner:
             # structure the scan shows; a path the caller gave is the caller's to change
             if self.replanner is not None and (self.params.replan.given_paths or not len(obs.path)):
                 self.replanner.progress(obs.t, goal_distance)
+                # the lane may already take the robot round it (a person standing in a passage,
+                # who is structure to the tracker without a map): the path it follows counts
+                followed = self._followed[1] if self._followed and self._followed[0] is self._window else None
                 detour = self.replanner.check(obs.t, self._window.path, self._window.index,
-                                              (x, y, th), self.costmap, obs.tracks)
+                                              (x, y, th), self.costmap, obs.tracks, followed=followed)
                 if detour is not None:
                     self._window = PathWindow(detour, self.params.path.window_points)
             self.last_costmap_ms = (time.perf_counter() - t_map) * 1e3
@@ -206,9 +211,10 @@ class MPPIPlanner:
         if self.lane is not None and goal_distance > self.params.goal.threshold_to_consider_m:
             # the path beyond the look-ahead too: where people further along it walk
             ahead = self._window.ahead(int(self.lane.reach_m / self.params.path.spacing_m) + 1)
-            window = self.lane.shift(ahead, (x, y, th), obs.tracks, self.costmap.distance,
-                                     self.costmap.origin, self.costmap.res,
-                                     walking_on=walking_on)[:len(window)]
+            shifted = self.lane.shift(ahead, (x, y, th), obs.tracks, self.costmap.distance,
+                                      self.costmap.origin, self.costmap.res, walking_on=walking_on)
+            self._followed = (self._window, shifted if self.lane.offset != 0.0 else None)
+            window = shifted[:len(window)]
             v_cap = self.lane.pace
         result = self.optimizer.cycle(Scene(
             state=(x, y, th), velocity=obs.velocity, path=window, goal=goal,

@@ -134,7 +134,7 @@ class Replanner:
                                                f"({goal_distance:.1f} m from the goal)")
 
     def check(self, t: float, path: np.ndarray, start_index: int, pose, costmap,
-              tracks=()) -> np.ndarray | None:
+              tracks=(), followed: np.ndarray | None = None) -> np.ndarray | None:
         """A new reference path when the one given is blocked ahead by structure, else None.
         People (the costmap's cells around a track) are the dynamic critic's and the lane's
         business, not a reason for a new path: they are taken out first. A track the tracker
@@ -154,6 +154,13 @@ class Replanner:
         if len(hit) or len(remembered):
             costmap = _Structure(costmap, tracks, memory, self.p.person_margin_m)
             hit = np.flatnonzero(self._distance(costmap, ahead[:, 0], ahead[:, 1]) < self.clearance_m)
+        if len(hit) and followed is not None and len(followed) >= 2:
+            # the lane takes the robot to one side of the path (``followed``, from the robot on):
+            # where that keeps clear of the structure, it already goes round it, and a detour
+            # (the middle's way round, perhaps the other side) would only pull it back across
+            n = max(2, int(self.p.lookahead_m / self.spacing_m))
+            if not (self._distance(costmap, followed[:n, 0], followed[:n, 1]) < self.clearance_m).any():
+                hit = hit[:0]
         if not len(hit):
             if self.blocked and self.blocked.startswith(Status.BLOCKED.says("the path")):
                 self.blocked = None

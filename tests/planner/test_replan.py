@@ -110,6 +110,27 @@ def test_a_box_the_tracker_follows_as_structure_is_still_gone_round():
     assert Replanner(P.replan, CLEARANCE, 0.05).check(0.0, line, 0, (0.0, 0.0, 0.0), cm, [person]) is None
 
 
+def test_a_path_the_lane_already_takes_round_the_structure_is_not_planned_again():
+    """Without a map someone standing in a corridor is structure to the tracker. The lane takes
+    the robot to one side of them; a detour searched from the middle may take the other side and
+    pulls the robot back across. Where the path the robot follows keeps clear, none is made; where
+    it does not, a detour is made as before."""
+    cm = costmap_with(box=(2.9, -0.2, 3.2, 0.2))                     # someone's near side
+    standing = Track(id=1, x=3.15, y=0.0, radius=0.25, covariance=np.eye(4) * 0.01,
+                     confirmed=True, structure=True)
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    side = line.copy()
+    side[:, 1] = 0.7                                                 # the lane's side, 0.5 m clear
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    assert rp.check(0.0, line, 0, (0.0, 0.7, 0.0), cm, [standing], followed=side) is None
+    assert rp.blocked is None
+    through = line.copy()
+    through[:, 1] = 0.3                                              # a side too near them
+    assert Replanner(P.replan, CLEARANCE, 0.05).check(0.0, line, 0, (0.0, 0.3, 0.0), cm, [standing],
+                                                      followed=through) is not None
+    assert Replanner(P.replan, CLEARANCE, 0.05).check(0.0, line, 0, (0.0, 0.7, 0.0), cm, [standing]) is not None
+
+
 def test_a_box_face_the_costmap_cleared_is_remembered_and_gone_round():
     """Beams grazing a face the robot drives along clear it from the costmap; the replanner
     remembers it (marked for memory_min_marked_s on end) for memory_s, so its detour does not
@@ -266,3 +287,26 @@ def test_grid_toward_ends_at_a_goal_it_reaches_else_nearest_it():
     assert not reached
     r, c = cells[-1]
     assert cm.distance[r, c] >= CLEARANCE - res and cm.origin[1] + (r + 0.5) * res < 1.0
+
+
+@pytest.mark.timeout(600)
+def test_without_a_map_the_robot_keeps_the_side_it_took_past_someone_standing():
+    """Dev ``standing`` run 26: a 2.3 m corridor, someone standing on its centre line, no map
+    (as live). The lane takes the robot to one side; the detour searched round her (structure
+    to the tracker) went round the other and pulled the robot back to the middle, where it
+    crawled at the slowest pace (26.3 s against 20.5 s with the map). It keeps its side now."""
+    from sim.bench.batch import run_batch, scenario_episode
+    from sim.bench.encounters import default_planner
+    from sim.encounters import SPLITS, key
+
+    name, seed, run = key("standing"), SPLITS["dev"], 26
+    (person,) = scenario_episode(name, seed, run).pedestrians
+    person_x, person_y = person.waypoints[0]
+    assert person.speed_mps == 0.0 and abs(person_y) < 0.05, "the drawing: standing mid-corridor"
+    e = run_batch([name], [default_planner()], 1, seed, workers=1, tracks="tracker",
+                  progress=False, safety=True, first_run=run, known_map=False)[0]
+    assert e.success, e.outcome
+    t, x, y = e.trajectory[:, 0], e.trajectory[:, 1], e.trajectory[:, 2]
+    side = np.sign(y[np.argmax(np.abs(y) > 0.5)])             # the side it first took
+    passing = (t > t[np.argmax(np.abs(y) > 0.5)]) & (x < person_x)
+    assert passing.any() and (side * y[passing]).min() > 0.3, "pulled back across the corridor"
