@@ -216,6 +216,8 @@ class MPPIPlanner:
             self._followed = (self._window, shifted if self.lane.offset != 0.0 else None)
             window = shifted[:len(window)]
             v_cap = self.lane.pace
+        else:
+            self._followed = None    # the critics follow the path itself now
         result = self.optimizer.cycle(Scene(
             state=(x, y, th), velocity=obs.velocity, path=window, goal=goal,
             goal_distance=goal_distance, costmap_distance=self.costmap.distance,

@@ -310,3 +310,33 @@ def test_without_a_map_the_robot_keeps_the_side_it_took_past_someone_standing():
     side = np.sign(y[np.argmax(np.abs(y) > 0.5)])             # the side it first took
     passing = (t > t[np.argmax(np.abs(y) > 0.5)]) & (x < person_x)
     assert passing.any() and (side * y[passing]).min() > 0.3, "pulled back across the corridor"
+
+
+def test_near_the_goal_the_lanes_last_path_is_not_handed_to_the_replanner():
+    """Within the goal critics' range the lane does not run and the critics follow the path
+    itself; the side the lane took before is stale there and must not excuse a detour."""
+    from dompi.msgs import Goal, Scan
+    from dompi.planning import Footprint, Observation
+    from sim.bench.encounters import default_planner
+    from sim.bench.registry import make_planner
+
+    planner = make_planner(default_planner())
+    planner.reset(np.random.default_rng(0))
+    goal = Goal(x=8.0, y=0.0)
+    free = np.full(720, 12.0, np.float32)
+    standing = Track(id=1, x=2.0, y=0.0, radius=0.25, covariance=np.eye(4) * 0.01, confirmed=True)
+
+    def cycle(t, x):
+        scan = Scan(stamp=t, angle_min=-math.pi, angle_increment=2 * math.pi / 720, ranges=free)
+        planner.plan(Observation(t=t, pose=np.array([x, 0.0, 0.0]), velocity=np.zeros(2), goal=goal,
+                                 path=np.zeros((0, 3)), footprint=Footprint(), scan=scan,
+                                 scan_pose=np.array([x, 0.0, 0.0]), tracks=[standing]))
+
+    cycle(1.0, 0.0)                                   # builds the lane and replanner
+    handed, check = [], planner.replanner.check
+    planner.replanner.check = lambda *a, **kw: handed.append(kw.get("followed")) or check(*a, **kw)
+    cycle(1.1, 0.2)                                   # the lane has taken a side round her
+    assert handed[-1] is not None, "the lane's path is handed on while the lane runs"
+    cycle(1.2, 7.5)                                   # within 1 m of the goal: no lane
+    cycle(1.3, 7.5)
+    assert handed[-1] is None
