@@ -173,7 +173,9 @@ class MPPIPlanner:
                 self.replanner.progress(obs.t, goal_distance)
                 # the lane may already take the robot round it (a person standing in a passage,
                 # who is structure to the tracker without a map): the path it follows counts
-                followed = self._followed[1] if self._followed and self._followed[0] is self._window else None
+                window_then, followed = self._followed or (None, None)
+                if window_then is not self._window:
+                    followed = None          # a path the lane shifted that is not followed now
                 detour = self.replanner.check(obs.t, self._window.path, self._window.index,
                                               (x, y, th), self.costmap, obs.tracks, followed=followed)
                 if detour is not None:
