@@ -127,3 +127,29 @@ def test_without_odometry_the_scan_is_kept_and_no_pose_given():
     scan = swept_scan(1.0)
     out, pose = deskew(scan, PoseHistory())
     assert pose is None and out is scan
+
+
+def test_the_gap_between_two_people_abreast_survives_the_de_skew_of_a_turning_robot():
+    """Two people 8 m ahead, 0.19 m apart (three beams of nothing between them): the de-skewed
+    scan keeps the three empty beams, so the tracker can split them (more than two missing).
+    Filling every empty beam next to a return ate one of them at each binning."""
+    none = np.zeros((0, 4))
+    for stamp in (0.3, 1.0, 1.37):
+        pose = motion(stamp, w=0.5)
+        ahead = pose[:2] + 8.0 * np.array([math.cos(pose[2]), math.sin(pose[2])])
+        side = 0.355 * np.array([-math.sin(pose[2]), math.cos(pose[2])])
+        people = np.array([[*(ahead + side), 0.26], [*(ahead - side), 0.26]])
+        scan = Scan(stamp=stamp, ranges=np.zeros(N, np.float32), scan_time=0.1,
+                    time_increment=-0.1 / N, first_beam=200)      # the seam off to the side
+        ranges = np.empty(N)
+        for i, t in enumerate(beam_times(scan)):
+            x, y, th = motion(t, w=0.5)
+            ranges[i] = cast_rays(x, y, np.array([-math.pi + i * INC + th]), none, people, np.zeros((0, 3)))[0][0]
+        h = PoseHistory()
+        for t in np.arange(0.0, stamp + 0.05, 0.02):
+            h.add(float(t), tuple(motion(t, w=0.5)))
+        out, _ = deskew(Scan(stamp=stamp, ranges=ranges.astype(np.float32), scan_time=0.1,
+                             time_increment=-0.1 / N, first_beam=200), h)
+        hits = np.flatnonzero(np.isfinite(out.ranges))
+        between = np.diff(hits) - 1
+        assert sorted(between[between > 0]) == [3], f"at {stamp} s the gaps are {between[between > 0]}"

@@ -54,3 +54,34 @@ def test_auto_beams_follow_the_first_revolution():
     assert len(b.build(rev, 1.0, 0.1).ranges) == 800
     short = Revolution(rev.angle_deg[:790], rev.dist_mm[:790], rev.quality[:790])
     assert len(b.build(short, 1.1, 0.1).ranges) == 800          # kept, not re-sized per revolution
+
+
+def drifting_revolution(theta0: float, ranges_at) -> Revolution:
+    """799 samples over a revolution built into 800 beams: the motor's grid drifts against them."""
+    angle = np.mod(theta0 + np.arange(799) * 360.0 / 799.44, 360.0)
+    mm = np.nan_to_num(ranges_at(angle) * 1000.0, posinf=0.0)
+    return Revolution(angle, mm, np.where(mm > 0, 47, 0))
+
+
+def test_a_drifting_sample_grid_leaves_no_hole_in_a_wall():
+    for theta0 in (0.0, 0.15, 0.3):
+        scan = ScanBuilder(LidarParams(beams=800)).build(
+            drifting_revolution(theta0, lambda a: np.full(len(a), 3.0)), 1.0, 0.1)
+        assert np.isfinite(scan.ranges).all(), f"theta0 {theta0}: holes at {np.flatnonzero(~np.isfinite(scan.ranges))}"
+
+
+def test_the_three_empty_beams_between_two_people_abreast_stay_empty():
+    """Two people 8 m ahead with 0.19 m between them: three beams see nothing. Filling every empty
+    beam next to a return took one of them when the grid fell just so (theta0 0.3 and 0.37)."""
+    from sim.lidar import cast_rays
+
+    people = np.array([[8.0, 0.355, 0.26], [8.0, -0.355, 0.26]])
+
+    def ranges_at(angle):
+        return cast_rays(0.0, 0.0, np.radians(-angle), np.zeros((0, 4)), people, np.zeros((0, 3)))[0]
+
+    for theta0 in (0.0, 0.1, 0.2, 0.3, 0.37):
+        scan = ScanBuilder(LidarParams(beams=800)).build(drifting_revolution(theta0, ranges_at), 1.0, 0.1)
+        hits = np.flatnonzero(np.isfinite(scan.ranges))
+        between = np.diff(hits) - 1
+        assert sorted(between[between > 0]) == [3], f"theta0 {theta0}: gaps {between[between > 0]}"
