@@ -564,7 +564,16 @@ def _bench_tracker(bsub) -> None:
     p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE",
                    help="scenario names (" + ", ".join(_scenario_names()) + ") or YAML files")
     p.add_argument("--runs", type=int, default=10)
+    p.add_argument("--first-run", type=int, default=0, help="the first run's number (default 0)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--split", choices=("dev", "eval", "eval2"),
+                   help="an encounter split's batch seed, in place of --seed")
+    p.add_argument("--scans", choices=("instant", "live"), default="instant",
+                   help="instant: each revolution at one instant, as the lockstep bench takes it; "
+                        "live: swept on the drifting sample grid, binned and de-skewed, as the live "
+                        "tracker gets it")
+    p.add_argument("--map", choices=("on", "off"), default="on",
+                   help="give the tracker the building's map (default on; live has none)")
     p.add_argument("--json", metavar="FILE", help="write the results here")
     p.set_defaults(func=_call("sim.bench.tracker", absolute=True))
 

@@ -3,7 +3,9 @@
 The robot drives the scenario's route with pure pursuit, standing still while anybody is within
 0.5 m (people still walk into it; collisions do not stop the run: the tracker is under test), for
 the scenario's timeout; the tracker gets each
-800-beam scan with its noise and dropouts, and the episode's static map. Per scan, the confirmed
+800-beam scan with its noise and dropouts (taken at one instant, or with ``--scans live`` as the
+live tracker gets it: live_scans.py), and the episode's static map (none with ``--map off``, as
+live). A scenario is a file or an encounter family (``encounter:group``). Per scan, the confirmed
 tracks are matched to the true pedestrians (Hungarian on distance, within 1 m).
 
 Reported: position RMSE of matched tracks; velocity RMSE 0.5 s and 1.0 s after each person's
@@ -31,8 +33,9 @@ from sim.lidar import LidarModel
 from sim.pedestrians import Crowd
 from sim.config import load_config
 from sim.robot import DiffDriveRobot
-from sim.scenario import load as load_scenario
+from sim.encounters import load as load_scenario
 from sim.world import World
+from sim.bench.live_scans import LiveScans
 
 from services.tracker.tracker import Tracker
 
@@ -51,16 +54,18 @@ def _warm_up() -> None:
     fit_circle(arc[:3], (0.0, 0.0), CircleParams())     # too short to fit: the prior's kernel
 
 
-def run_episode(name: str, run: int, seed: int) -> dict:
+def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_map: bool = True) -> dict:
+    """``scans``: "instant" (the lockstep bench's) or "live" (as the live tracker gets them:
+    live_scans.py); ``known_map`` False: the tracker has no map, as live."""
     _warm_up()
     cfg = load_config()                          # the lockstep bench's step, robot and lidar
-    ep = load_scenario(name).episode(seed, stream(seed, run, "scenario"))
+    ep = load_scenario(name).draw(seed, run)
     fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
     world = World(ep.static, DiffDriveRobot(cfg.robot, *ep.start), Crowd(ep.pedestrians), fp)
     lidar = LidarModel(cfg.lidar)
     lidar_rng, ped_rng = stream(seed, run, "lidar"), stream(seed, run, "pedestrians")
-    grid = ep.static.occupancy_grid(0.05)
-    tracker = Tracker(static_map=grid)
+    live = LiveScans(ep.static, cfg.lidar, lidar_rng) if scans == "live" else None
+    tracker = Tracker(static_map=ep.static.occupancy_grid(0.05) if known_map else None)
     driver = PurePursuit()
     goal = Goal(x=ep.goal[0], y=ep.goal[1], tolerance=ep.goal_tolerance_m)
     dt = cfg.control_dt_s
@@ -76,13 +81,21 @@ def run_episode(name: str, run: int, seed: int) -> dict:
     on_walls: set[int] = set()
     ms = []
     for k in range(steps):
+        if live is not None:
+            live.record(world.t, world.robot.pose, np.column_stack([world.crowd.pos, world.crowd.radius]))
         if k % scan_every == 0:
-            scan, hits = lidar.scan(world, lidar_rng, world.t)
-            t0 = time.perf_counter()
-            tracks = tracker.update(scan, world.robot.pose, scan.stamp)
+            if live is None:
+                scan, hits = lidar.scan(world, lidar_rng, world.t)
+                t0 = time.perf_counter()
+                tracks = tracker.update(scan, world.robot.pose, scan.stamp)
+                seen = np.unique(hits[hits >= 0])
+            else:
+                scan, pose, beam_times, seen = live.take(world.t)
+                t0 = time.perf_counter()
+                tracks = tracker.update(scan, pose, scan.stamp, beam_times=beam_times)
             ms.append((time.perf_counter() - t0) * 1e3)
             now = world.t
-            for i in np.unique(hits[hits >= 0]):
+            for i in seen:
                 first_sight.setdefault(int(world.crowd.ids[i]), now)
             conf = [t for t in tracks if t.confirmed]
             for t in conf:
@@ -167,12 +180,18 @@ def _fmt(v, d=3):
 
 
 def run(args) -> int:
+    from sim.encounters import SPLITS
+
     results = {}
+    seed = SPLITS[args.split] if args.split else args.seed
+    print(f"tracker on {args.scans} scans, map {args.map}, batch seed {seed}, runs "
+          f"{args.first_run}–{args.first_run + args.runs - 1}")
     print("| scenario | runs | pos RMSE m | vel RMSE 0.5 s | vel RMSE 1.0 s | misses 0.5/1.0 s | "
           "ID switches | false conf/min | on walls | confirm s (mean/max) | ms/scan (mean/p99) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.scenario:
-        episodes = [run_episode(name, i, args.seed) for i in range(args.runs)]
+        episodes = [run_episode(name, i, seed, args.scans, args.map == "on")
+                    for i in range(args.first_run, args.first_run + args.runs)]
         a = aggregate(episodes)
         results[name] = {"aggregate": a, "episodes": episodes}
         print(f"| {name} | {a['episodes']} | {_fmt(a['position_rmse_m'])} | "
@@ -185,7 +204,9 @@ def run(args) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps({"command": {"scenario": args.scenario, "runs": args.runs,
-                                                           "seed": args.seed}, "results": results},
+                                                           "first_run": args.first_run, "seed": seed,
+                                                           "scans": args.scans, "map": args.map},
+                                               "results": results},
                                               indent=1))
         print(f"wrote {args.json}")
     return 0

@@ -1,0 +1,116 @@
+"""Scans as the live stack's tracker gets them, made in lockstep: swept, binned twice, de-skewed.
+
+The lockstep bench takes each revolution at one instant on the beams' own grid. Live, the
+RPLIDAR emulator (sim/devices/rplidar.py) measures one sample after the other on a grid that
+drifts against the beams (the motor a little fast), each from where the robot was at its time
+and with the people where they were; the lidar service bins the revolution into beams
+(services/lidar/scan_builder.py) and the tracker service de-skews it with the odometry, binning it
+again (dompi.deskew), and folds each person in at the time the head passed them. This does the
+same from the bench's world states, with the live lidar's noise and dropouts, so a difference the
+scan path makes (tracks confirmed late, bodies joined) shows, and repeats, in the lockstep bench.
+Not the bytes: the express capsules' angle and range quantisation (1/64°, 1 mm) is applied as
+numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from dompi.deskew import deskew, deskewed_beam_times
+from dompi.msgs import Scan
+from dompi.pose_history import PoseHistory
+from services.lidar.params import LidarParams as DriverParams
+from services.lidar.scan_builder import ScanBuilder
+from services.lidar.stream import Revolution
+from sim.devices.rplidar import EmulatorParams
+from sim.lidar import HIT_NONE, LidarParams, cast_rays
+
+BEAMS_PER_ORIGIN = 32      # the emulator casts one express capsule (32 samples) from one origin
+
+
+class LiveScans:
+    """``record`` each world step, ``take`` a scan at each scan step: (the de-skewed scan, the pose
+    at its stamp, each beam's measurement time, the people the head hit)."""
+
+    def __init__(self, static, lidar: LidarParams, rng: np.random.Generator,
+                 device: EmulatorParams | None = None):
+        self.p = lidar
+        self.segments, self.circles = static.segments.reshape(-1, 4), static.circle_array
+        d = device or EmulatorParams(rate_hz=lidar.rate_hz, range_min_m=lidar.range_min_m,
+                                     range_max_m=lidar.range_max_m)
+        self.sps = d.express_sps
+        self.deg_per_sample = 360.0 * d.rate_hz * (1.0 + d.speed_error) / d.express_sps
+        self.rng = rng
+        self.theta0 = float(rng.uniform(0.0, 360.0))
+        self.sent = 0
+        self.builder = ScanBuilder(DriverParams(beams=lidar.beams, mount_x_m=lidar.mount_x_m, mount_y_m=lidar.mount_y_m,
+                                                mount_yaw_rad=lidar.mount_yaw_rad,
+                                                range_min_m=lidar.range_min_m, range_max_m=lidar.range_max_m))
+        self.history = PoseHistory()
+        self.states: deque = deque(maxlen=16)      # (t, x, y, θ unwrapped, people P×3)
+        self.t0: float | None = None
+
+    def record(self, t: float, pose, people: np.ndarray) -> None:
+        """The world at ``t``: the robot's pose (its odometry too) and the people (x, y, r)."""
+        th = float(pose[2])
+        if self.states:
+            last = self.states[-1][3]
+            th = last + math.remainder(th - last, 2 * math.pi)
+        self.states.append((float(t), float(pose[0]), float(pose[1]), th, np.array(people, float)))
+        self.history.add(float(t), (float(pose[0]), float(pose[1]), float(pose[2])))
+        if self.t0 is None:            # the head has turned a revolution by the first scan
+            self.t0 = float(t) - 1.0 / self.p.rate_hz
+
+    def _poses(self, t: np.ndarray) -> np.ndarray:
+        """The robot's pose at each time, linear between the recorded steps."""
+        ts = [st[0] for st in self.states]
+        return np.column_stack([np.interp(t, ts, [st[k] for st in self.states]) for k in (1, 2, 3)])
+
+    def _people(self, t: float) -> np.ndarray:
+        """The people at ``t``, linear between the two recorded steps around it."""
+        ts = [st[0] for st in self.states]
+        i = min(max(int(np.searchsorted(ts, t)), 1), len(ts) - 1) if len(ts) > 1 else 0
+        a, b = self.states[max(i - 1, 0)], self.states[i]
+        if b[0] <= a[0] or a[4].shape != b[4].shape:
+            return b[4]
+        f = min(max((t - a[0]) / (b[0] - a[0]), 0.0), 1.0)
+        return a[4] + f * (b[4] - a[4])
+
+    def take(self, stamp: float):
+        """The samples measured since the last take, up to ``stamp``, as the tracker service has
+        them; None before any world was recorded or when no sample fell in."""
+        if not self.states:
+            return None
+        m1 = int(math.floor((stamp - self.t0) * self.sps + 1e-9)) + 1
+        m0 = self.sent
+        if m1 <= m0:
+            return None
+        self.sent = m1
+        ms = np.arange(m0, m1)
+        angle = np.mod(self.theta0 + ms * self.deg_per_sample, 360.0)
+        times = self.t0 + ms / self.sps
+        poses = self._poses(times)
+        dist = np.full(len(ms), np.inf)
+        hit = np.full(len(ms), HIT_NONE, np.int64)
+        p = self.p
+        for lo in range(0, len(ms), BEAMS_PER_ORIGIN):
+            hi = min(lo + BEAMS_PER_ORIGIN, len(ms))
+            mid = (lo + hi) // 2
+            x, y, th = poses[mid]
+            c, s = math.cos(th), math.sin(th)
+            ox, oy = x + c * p.mount_x_m - s * p.mount_y_m, y + s * p.mount_x_m + c * p.mount_y_m
+            heading = poses[lo:hi, 2] + p.mount_yaw_rad
+            dist[lo:hi], hit[lo:hi] = cast_rays(ox, oy, np.radians(-angle[lo:hi]) + heading, self.segments,
+                                                self.circles, self._people(times[mid]))
+        noisy = dist + self.rng.normal(size=len(dist)) * p.noise_fraction * np.where(np.isfinite(dist), dist, 0.0)
+        bad = ((self.rng.random(len(dist)) < p.dropout_probability) | ~np.isfinite(noisy)
+               | (noisy < p.range_min_m) | (noisy > p.range_max_m))
+        mm = np.where(bad, 0.0, np.round(np.where(bad, 0.0, noisy) * 1000.0))
+        rev = Revolution(np.round(angle * 64.0) / 64.0 % 360.0, mm, np.where(mm > 0, 47, 0))
+        raw = self.builder.build(rev, float(times[-1]), 1.0 / p.rate_hz)
+        scan, pose = deskew(raw, self.history)
+        seen = np.unique(hit[~bad & (hit >= 0)])
+        return scan, pose, deskewed_beam_times(raw, len(scan.ranges)), seen
