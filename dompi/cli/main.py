@@ -561,10 +561,15 @@ def _bench_tracker(bsub) -> None:
                                     "and report position RMSE, velocity RMSE 0.5 s and 1.0 s after "
                                     "first sight, ID switches, false confirmed tracks per minute, "
                                     "time to confirm and ms per scan.")
-    p.add_argument("--scenario", nargs="+", required=True, metavar="NAME_OR_FILE",
-                   help="scenario names (" + ", ".join(_scenario_names()) + ") or YAML files")
+    p.add_argument("--scenario", nargs="+", metavar="NAME_OR_FILE",
+                   help="scenario names (" + ", ".join(_scenario_names()) + "), YAML files or "
+                        "encounter families (encounter:group)")
     p.add_argument("--runs", type=int, default=10)
     p.add_argument("--first-run", type=int, default=0, help="the first run's number (default 0)")
+    p.add_argument("--follow", metavar="RUN_DIR",
+                   help="a live run directory (dompi bench live --run-dir): the robot on its live "
+                        "trail in place of pure pursuit; the drawing from the directory's name, "
+                        "or from --scenario, --seed/--split and --first-run")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--split", choices=("dev", "eval", "eval2"),
                    help="an encounter split's batch seed, in place of --seed")

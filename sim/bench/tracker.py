@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from dompi.errors import UserError
 from dompi.msgs import Goal
 from dompi.planning import Footprint, Observation
 from services.planner.baselines.pure_pursuit import PurePursuit
@@ -36,6 +37,7 @@ from sim.robot import DiffDriveRobot
 from sim.encounters import load as load_scenario
 from sim.world import World
 from sim.bench.live_scans import LiveScans
+from sim.bench.replay import RUN_DIR_NAME, drawing, follower, load_trail, to_world
 
 from services.tracker.tracker import Tracker
 
@@ -54,12 +56,19 @@ def _warm_up() -> None:
     fit_circle(arc[:3], (0.0, 0.0), CircleParams())     # too short to fit: the prior's kernel
 
 
-def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_map: bool = True) -> dict:
+def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_map: bool = True,
+                follow_dir: Path | None = None) -> dict:
     """``scans``: "instant" (the lockstep bench's) or "live" (as the live tracker gets them:
-    live_scans.py); ``known_map`` False: the tracker has no map, as live."""
+    live_scans.py); ``known_map`` False: the tracker has no map, as live; ``follow_dir``: a live
+    run directory whose robot trail (``truth.npz``) the robot follows in place of pure pursuit,
+    to the trail's end (the people walk on after it as the drawing has them)."""
     _warm_up()
     cfg = load_config()                          # the lockstep bench's step, robot and lidar
     ep = load_scenario(name).draw(seed, run)
+    follow = None
+    if follow_dir is not None:
+        trail = to_world(load_trail(follow_dir), ep.start)
+        follow = follower(trail, float(trail[-1, 0]))
     fp = Footprint(cfg.robot.length_m, cfg.robot.width_m)
     world = World(ep.static, DiffDriveRobot(cfg.robot, *ep.start), Crowd(ep.pedestrians), fp)
     lidar = LidarModel(cfg.lidar)
@@ -135,7 +144,7 @@ def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_ma
         cmd = driver.plan(obs)
         if world.ped_gaps.size and world.ped_gaps.min() < 0.5:
             cmd.v = cmd.w = 0.0  # keep the lidar out of people: the tracker is under test
-        world.step(cmd.v, cmd.w, dt, ped_rng)
+        world.step(cmd.v, cmd.w, dt, ped_rng, place=follow(world.t + dt) if follow else None)
     minutes = ep.timeout_s / 60.0
     rmse = lambda e: float(np.sqrt(np.mean(np.square(e)))) if len(e) else None  # noqa: E731
     return {
@@ -184,13 +193,26 @@ def run(args) -> int:
 
     results = {}
     seed = SPLITS[args.split] if args.split else args.seed
+    follow = Path(args.follow) if args.follow else None
+    if follow is not None:       # the drawing from the directory's name unless given
+        if args.scenario:
+            scenario, first = args.scenario[0], args.first_run
+        elif RUN_DIR_NAME.match(follow.name):
+            scenario, seed, first = drawing(follow, None, None, None)
+        else:
+            raise UserError(f"{follow}: not named <scenario>-<seed>-<run> as dompi bench live names "
+                            "its run directories; give --scenario, --split (or --seed) and --first-run")
+        args.scenario, args.first_run, args.runs = [scenario], first, 1
+    elif not args.scenario:
+        raise UserError("give --scenario, or --follow with a live run directory")
     print(f"tracker on {args.scans} scans, map {args.map}, batch seed {seed}, runs "
-          f"{args.first_run}–{args.first_run + args.runs - 1}")
+          f"{args.first_run}–{args.first_run + args.runs - 1}"
+          + (f", the robot on the live trail of {follow}" if follow else ""))
     print("| scenario | runs | pos RMSE m | vel RMSE 0.5 s | vel RMSE 1.0 s | misses 0.5/1.0 s | "
           "ID switches | false conf/min | on walls | confirm s (mean/max) | ms/scan (mean/p99) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.scenario:
-        episodes = [run_episode(name, i, seed, args.scans, args.map == "on")
+        episodes = [run_episode(name, i, seed, args.scans, args.map == "on", follow)
                     for i in range(args.first_run, args.first_run + args.runs)]
         a = aggregate(episodes)
         results[name] = {"aggregate": a, "episodes": episodes}
@@ -205,7 +227,8 @@ def run(args) -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps({"command": {"scenario": args.scenario, "runs": args.runs,
                                                            "first_run": args.first_run, "seed": seed,
-                                                           "scans": args.scans, "map": args.map},
+                                                           "scans": args.scans, "map": args.map,
+                                                           "follow": args.follow},
                                                "results": results},
                                               indent=1))
         print(f"wrote {args.json}")

@@ -23,6 +23,21 @@ def test_on_the_live_scan_path_without_a_map_two_people_passing_keep_their_ids()
     assert a["velocity_rmse_1_0s_mps"] < 0.1
 
 
+def test_on_the_live_scan_path_five_abreast_are_confirmed_while_there_is_time_to_pass_them():
+    """Dev group 74 as it ran live (five abreast 0.19 m apart, 1.3 m/s, head-on; the robot on its
+    live trail, which turned): on the live scan path without a map every walker is confirmed
+    within 3 s of first sight, 1.5 s on average. With the gaps between them filled from each side
+    (before f71f195) the middle three took 3.8 s at worst, 2.5 s on average, and live the robot
+    was caught planning past a free middle."""
+    from pathlib import Path
+
+    run_dir = Path(__file__).parent.parent / "data" / "live_run_dev_group74_f92f4fa"
+    e = run_episode("encounter:group", 74, 0, scans="live", known_map=False, follow_dir=run_dir)
+    waits = e["time_to_confirm_s"]
+    assert len(waits) == 5, waits
+    assert max(waits) < 3.0 and sum(waits) / 5 < 2.0, waits
+
+
 def test_no_confirmed_tracks_on_walls_in_the_paper_scenarios():
     for name in ("static", "same_direction_slow", "crossing_fast", "crossing_walk"):
         a = aggregate([run_episode(name, i, 0) for i in range(2)])
@@ -100,3 +115,15 @@ def test_live_scans_of_a_robot_standing_still_match_the_instant_scan():
     assert np.median(err / truth[ok]) < 0.01 and err.max() < 0.25    # σ 1 % of range, and a beam's width
     assert tuple(pose) == (0.0, 0.0, 0.0) and len(seen) == 0
     assert times.max() <= scan.stamp + 1e-9 and 0.09 < times.max() - times.min() < 0.11
+
+
+def test_bench_tracker_cli_names_what_a_followed_run_directory_lacks():
+    from pathlib import Path
+
+    run_dir = str(Path(__file__).parent.parent / "data" / "live_run_dev_group74_f92f4fa")
+    for argv, says in ((["--follow", run_dir], "give --scenario, --split (or --seed) and --first-run"),
+                       ([], "give --scenario, or --follow")):
+        proc = subprocess.run([sys.executable, "-m", "dompi", "bench", "tracker", *argv],
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 2 and says in proc.stderr, proc.stderr
+
