@@ -8,6 +8,8 @@ and with the people where they were; the lidar service bins the revolution into 
 again (dompi.deskew), and folds each person in at the time the head passed them. This does the
 same from the bench's world states, with the live lidar's noise and dropouts, so a difference the
 scan path makes (tracks confirmed late, bodies joined) shows, and repeats, in the lockstep bench.
+A revolution starts and ends where the device's angle wraps past 0°, straight ahead as mounted:
+someone walking head-on is seen half at the start and half at the end of it, 0.1 s apart.
 Not the bytes: the express capsules' angle and range quantisation (1/64°, 1 mm) is applied as
 numbers.
 """
@@ -32,8 +34,7 @@ BEAMS_PER_ORIGIN = 32      # the emulator casts one express capsule (32 samples)
 
 
 class LiveScans:
-    """``record`` each world step, ``take`` a scan at each scan step: (the de-skewed scan, the pose
-    at its stamp, each beam's measurement time, the people the head hit)."""
+    """``record`` each world step, ``take`` the revolutions completed at each scan step."""
 
     def __init__(self, static, lidar: LidarParams, rng: np.random.Generator,
                  device: EmulatorParams | None = None):
@@ -52,6 +53,8 @@ class LiveScans:
         self.history = PoseHistory()
         self.states: deque = deque(maxlen=16)      # (t, x, y, θ unwrapped, people P×3)
         self.t0: float | None = None
+        self._pending = (np.zeros(0), np.zeros(0), np.zeros(0, np.int64), np.zeros(0))   # angle, mm, hit, t
+        self._whole = False          # a wrap was seen: what follows is a whole revolution
 
     def record(self, t: float, pose, people: np.ndarray) -> None:
         """The world at ``t``: the robot's pose (its odometry too) and the people (x, y, r)."""
@@ -79,23 +82,39 @@ class LiveScans:
         f = min(max((t - a[0]) / (b[0] - a[0]), 0.0), 1.0)
         return a[4] + f * (b[4] - a[4])
 
-    def take(self, stamp: float):
-        """The samples measured since the last take, up to ``stamp``, as the tracker service has
-        them; None before any world was recorded or when no sample fell in."""
+    def take(self, stamp: float) -> list:
+        """The revolutions completed by ``stamp``, each as the tracker service has it: (the
+        de-skewed scan, the pose at its stamp, each beam's measurement time, the people the head
+        hit). A revolution closes where the device's angle wraps past its 0° (the lidar
+        service's RevolutionAssembler), 0.0999 s apart: most takes 0.1 s apart give one, about
+        one in 1,400 two; the first, partial one is dropped, as the service drops it."""
         if not self.states:
-            return None
+            return []
         m1 = int(math.floor((stamp - self.t0) * self.sps + 1e-9)) + 1
-        m0 = self.sent
-        if m1 <= m0:
-            return None
-        self.sent = m1
+        if m1 > self.sent:
+            self._measure(self.sent, m1)
+            self.sent = m1
+        out = []
+        angle = self._pending[0]
+        wraps = np.flatnonzero(angle[1:] < angle[:-1]) + 1 if len(angle) > 1 else np.zeros(0, int)
+        lo = 0
+        for cut in wraps:
+            if self._whole:
+                out.append(self._revolution(lo, cut))
+            self._whole = True
+            lo = cut
+        self._pending = tuple(a[lo:] for a in self._pending)
+        return out
+
+    def _measure(self, m0: int, m1: int) -> None:
+        """Samples m0..m1-1: each cast from the lidar at its time, the people where they were."""
+        p = self.p
         ms = np.arange(m0, m1)
         angle = np.mod(self.theta0 + ms * self.deg_per_sample, 360.0)
         times = self.t0 + ms / self.sps
         poses = self._poses(times)
         dist = np.full(len(ms), np.inf)
         hit = np.full(len(ms), HIT_NONE, np.int64)
-        p = self.p
         for lo in range(0, len(ms), BEAMS_PER_ORIGIN):
             hi = min(lo + BEAMS_PER_ORIGIN, len(ms))
             mid = (lo + hi) // 2
@@ -109,8 +128,13 @@ class LiveScans:
         bad = ((self.rng.random(len(dist)) < p.dropout_probability) | ~np.isfinite(noisy)
                | (noisy < p.range_min_m) | (noisy > p.range_max_m))
         mm = np.where(bad, 0.0, np.round(np.where(bad, 0.0, noisy) * 1000.0))
-        rev = Revolution(np.round(angle * 64.0) / 64.0 % 360.0, mm, np.where(mm > 0, 47, 0))
-        raw = self.builder.build(rev, float(times[-1]), 1.0 / p.rate_hz)
+        hit = np.where(bad, HIT_NONE, hit)
+        self._pending = tuple(np.concatenate((a, b)) for a, b in
+                              zip(self._pending, (np.round(angle * 64.0) / 64.0 % 360.0, mm, hit, times)))
+
+    def _revolution(self, lo: int, hi: int):
+        angle, mm, hit, times = (a[lo:hi] for a in self._pending)
+        rev = Revolution(angle, mm, np.where(mm > 0, 47, 0))
+        raw = self.builder.build(rev, float(times[-1]), float(times[-1] - times[0]) + 1.0 / self.sps)
         scan, pose = deskew(raw, self.history)
-        seen = np.unique(hit[~bad & (hit >= 0)])
-        return scan, pose, deskewed_beam_times(raw, len(scan.ranges)), seen
+        return scan, pose, deskewed_beam_times(raw, len(scan.ranges)), np.unique(hit[hit >= 0])

@@ -17,6 +17,7 @@ to the first matched confirmed track); ms per scan.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -89,6 +90,7 @@ def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_ma
     confirmed_ids: set[int] = set()
     on_walls: set[int] = set()
     ms = []
+    published = []
     for k in range(steps):
         if live is not None:
             live.record(world.t, world.robot.pose, np.column_stack([world.crowd.pos, world.crowd.radius]))
@@ -98,11 +100,17 @@ def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_ma
                 t0 = time.perf_counter()
                 tracks = tracker.update(scan, world.robot.pose, scan.stamp)
                 seen = np.unique(hits[hits >= 0])
-            else:
-                scan, pose, beam_times, seen = live.take(world.t)
-                t0 = time.perf_counter()
-                tracks = tracker.update(scan, pose, scan.stamp, beam_times=beam_times)
-            ms.append((time.perf_counter() - t0) * 1e3)
+                ms.append((time.perf_counter() - t0) * 1e3)
+            else:     # each revolution completed since, at its stamp, as the tracker service does
+                seen = set()
+                for scan, pose, beam_times, hit in live.take(world.t):
+                    t0 = time.perf_counter()
+                    published = tracker.update(scan, pose, scan.stamp, beam_times=beam_times)
+                    ms.append((time.perf_counter() - t0) * 1e3)
+                    seen.update(int(i) for i in hit)
+                # scored where they predict the people now (the last scan closed before now)
+                ahead = world.t - tracker.last_stamp if tracker.last_stamp is not None else 0.0
+                tracks = [dataclasses.replace(t, x=t.x + t.vx * ahead, y=t.y + t.vy * ahead) for t in published]
             now = world.t
             for i in seen:
                 first_sight.setdefault(int(world.crowd.ids[i]), now)

@@ -26,9 +26,9 @@ def test_on_the_live_scan_path_without_a_map_two_people_passing_keep_their_ids()
 def test_on_the_live_scan_path_five_abreast_are_confirmed_while_there_is_time_to_pass_them():
     """Dev group 74 as it ran live (five abreast 0.19 m apart, 1.3 m/s, head-on; the robot on its
     live trail, which turned): on the live scan path without a map every walker is confirmed
-    within 3 s of first sight, 1.5 s on average. With the gaps between them filled from each side
-    (before f71f195) the middle three took 3.8 s at worst, 2.5 s on average, and live the robot
-    was caught planning past a free middle."""
+    within 3 s of first sight, 1.5 s on average (0.2-2.6 s). With the gaps between them filled
+    from each side (before f71f195) they took 0.5-2.9 s, 2.0 s on average, and live the robot was
+    caught planning past a free middle."""
     from pathlib import Path
 
     run_dir = Path(__file__).parent.parent / "data" / "live_run_dev_group74_f92f4fa"
@@ -69,13 +69,13 @@ def _live_scan(people, turn_rps=0.0, walls=None, seconds=0.5):
 
     static = StaticWorld(walls or [], [], (-10.0, -10.0, 10.0, 10.0))
     live = LiveScans(static, LidarParams(), np.random.default_rng(3))
-    out = None
+    out = []
     for k in range(int(seconds / 0.05) + 1):
         t = 0.05 * k
         live.record(t, (0.0, 0.0, turn_rps * t), people)
         if k % 2 == 0:
-            out = live.take(t)
-    return out
+            out += live.take(t)
+    return out[-1]
 
 
 def test_live_scans_keep_two_people_abreast_8_m_out_apart_while_turning():
