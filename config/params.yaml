@@ -226,7 +226,9 @@ tracker:
     gap_base_m: 0.10              # breakpoint when neighbours are farther than base + factor × range
     gap_range_factor: 0.03
     min_points: 3
-    max_missing: 2                # dropped beams tolerated inside a segment
+    max_missing: 1                # dropped beams tolerated inside a segment: one; two in a row is a
+                                  # gap (two people abreast 9 m out, 0.19 m apart, leave two empty);
+                                  # a person split by two dropouts is rejoined (duplicate_distance_m)
     max_range_m: 10.0
   static_rejection:
     map_margin_m: 0.15            # returns this close to the static map are the map

@@ -12,7 +12,7 @@ class SegmentationParams:
     gap_base_m: float = param(0.10, gt=0.0)           # breakpoint: gap > base + factor × range
     gap_range_factor: float = param(0.03, ge=0.0)     # ~4 beam spacings of an 800-beam scan
     min_points: int = param(3, ge=1)
-    max_missing: int = param(2, ge=0)                 # dropped beams tolerated inside a segment
+    max_missing: int = param(1, ge=0)                 # dropped beams tolerated inside a segment
     max_range_m: float = param(10.0, gt=0.0)
 
 

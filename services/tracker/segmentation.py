@@ -49,7 +49,10 @@ def segment(scan: Scan, pose, p: SegmentationParams) -> list[Segment]:
         return []
     # Consecutive valid returns (wrapping round the revolution): a break where more beams than
     # ``max_missing`` are missing between them (a single dropout must not split a person in
-    # two), or where they lie farther apart than the range allows.
+    # two; two people abreast 9 m out with 0.19 m between them leave only two empty beams, and
+    # the gap between their edge returns is under the range's allowance, which is for range
+    # noise; a person split by two dropouts in a row is rejoined by the tracker's detect()), or
+    # where they lie farther apart than the range allows.
     nxt = np.roll(v, -1)
     missing = (nxt - v - 1) % n
     gap = np.hypot(*(pts[nxt] - pts[v]).T)

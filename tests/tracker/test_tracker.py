@@ -89,6 +89,29 @@ def test_adaptive_breakpoints_split_two_people_but_not_one_with_a_dropout():
     assert len(segment(one, POSE, SegmentationParams())) == 1, "a dropout must not split a person"
 
 
+def test_two_people_abreast_far_out_with_two_empty_beams_between_them_are_two_segments():
+    """0.19 m between two bodies 9 m out: two beams see nothing between them, and their edge
+    returns lie 0.2 m apart, under the 0.37 m the range noise allows there. Tolerating two
+    missing beams joined them (and the row of five, a wall) until they came within 8 m."""
+    pair = scan_of([(9.0, 0.395, 0.26), (9.0, -0.315, 0.26)])
+    hits = np.flatnonzero(np.isfinite(pair.ranges))
+    between = np.diff(hits) - 1
+    assert sorted(between[between > 0]) == [2]                     # the case: two empty beams
+    assert len(segment(pair, POSE, SegmentationParams())) == 2
+    row = scan_of([(9.0, 0.04 + 0.71 * k, 0.26) for k in (-2, -1, 0, 1, 2)])
+    segs = segment(row, POSE, SegmentationParams())
+    assert len(reject_static(segs, StaticRejectionParams(), None)) == 5
+
+
+def test_a_person_split_by_two_dropouts_in_a_row_is_still_one_detection():
+    mid = int(round((0.0 + math.pi) / INC))
+    one = scan_of([(3.0, 0.0, 0.3)], dropouts=[mid, mid + 1])
+    assert len(segment(one, POSE, SegmentationParams())) == 2      # split by the gap ...
+    circles = Tracker().detect(one, POSE)
+    assert len(circles) == 1                                       # ... and fitted as one body
+    assert math.hypot(circles[0].x - 3.0, circles[0].y) < 0.05
+
+
 def test_occlusion_flags_mark_a_partly_hidden_body():
     scan = scan_of([(2.0, 0.25, 0.2), (4.0, -0.1, 0.3)])
     segs = sorted(segment(scan, POSE, SegmentationParams()), key=lambda s: s.ranges.mean())

@@ -26,16 +26,16 @@ def test_on_the_live_scan_path_without_a_map_two_people_passing_keep_their_ids()
 def test_on_the_live_scan_path_five_abreast_are_confirmed_while_there_is_time_to_pass_them():
     """Dev group 74 as it ran live (five abreast 0.19 m apart, 1.3 m/s, head-on; the robot on its
     live trail, which turned): on the live scan path without a map every walker is confirmed
-    within 3 s of first sight, 1.5 s on average (0.2-2.6 s). With the gaps between them filled
-    from each side (before f71f195) they took 0.5-2.9 s, 2.0 s on average, and live the robot was
-    caught planning past a free middle."""
+    within 0.3 s of first sight. With two missing beams tolerated inside a segment the middle
+    ones took up to 2.6 s (0.2-2.6 s), and with the gaps between them also filled from each side
+    (before f71f195) 0.5-2.9 s; live the robot was caught planning past a free middle."""
     from pathlib import Path
 
     run_dir = Path(__file__).parent.parent / "data" / "live_run_dev_group74_f92f4fa"
     e = run_episode("encounter:group", 74, 0, scans="live", known_map=False, follow_dir=run_dir)
     waits = e["time_to_confirm_s"]
     assert len(waits) == 5, waits
-    assert max(waits) < 3.0 and sum(waits) / 5 < 2.0, waits
+    assert max(waits) < 1.0, waits
 
 
 def test_no_confirmed_tracks_on_walls_in_the_paper_scenarios():
@@ -78,21 +78,21 @@ def _live_scan(people, turn_rps=0.0, walls=None, seconds=0.5):
     return out[-1]
 
 
-def test_live_scans_keep_two_people_abreast_8_m_out_apart_while_turning():
-    """Five abreast at 0.71 m (0.19 m between bodies) 8 m ahead: the live tracker joined them into
-    one long segment (a wall) while the scan path filled the gaps between them."""
+def test_live_scans_keep_five_people_abreast_8_m_out_apart_while_turning():
+    """Five abreast at 0.71 m (0.19 m between bodies) 8 m ahead: the live tracker took them for one
+    long segment (a wall) while the scan path filled the gaps between them."""
     import numpy as np
 
-    from services.tracker.params import SegmentationParams
-    from services.tracker.segmentation import segment
+    from services.tracker.tracker import Tracker
 
     people = np.array([[8.0, 0.71 * k, 0.26] for k in (-2, -1, 0, 1, 2)])
     for turn in (0.0, 0.5, -0.8):
         scan, pose, times, seen = _live_scan(people, turn)
         assert sorted(seen) == [0, 1, 2, 3, 4]
-        segs = segment(scan, pose, SegmentationParams())
-        centres = sorted(round(float(s.points[:, 1].mean()), 1) for s in segs)
-        assert len(segs) == 5, f"turning at {turn} rad/s: segments at y {centres}"
+        found = Tracker().detect(scan, pose)
+        at = sorted(round(c.y, 2) for c in found)
+        assert len(found) == 5, f"turning at {turn} rad/s: bodies at y {at}"
+        assert np.allclose(at, people[:, 1], atol=0.15), at
 
 
 def test_live_scans_of_a_robot_standing_still_match_the_instant_scan():
