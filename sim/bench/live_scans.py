@@ -22,7 +22,6 @@ from collections import deque
 import numpy as np
 
 from dompi.deskew import deskew, deskewed_beam_times
-from dompi.msgs import Scan
 from dompi.pose_history import PoseHistory
 from services.lidar.params import LidarParams as DriverParams
 from services.lidar.scan_builder import ScanBuilder
@@ -47,8 +46,8 @@ class LiveScans:
         self.rng = rng
         self.theta0 = float(rng.uniform(0.0, 360.0))
         self.sent = 0
-        self.builder = ScanBuilder(DriverParams(beams=lidar.beams, mount_x_m=lidar.mount_x_m, mount_y_m=lidar.mount_y_m,
-                                                mount_yaw_rad=lidar.mount_yaw_rad,
+        self.builder = ScanBuilder(DriverParams(beams=lidar.beams, mount_x_m=lidar.mount_x_m,
+                                                mount_y_m=lidar.mount_y_m, mount_yaw_rad=lidar.mount_yaw_rad,
                                                 range_min_m=lidar.range_min_m, range_max_m=lidar.range_max_m))
         self.history = PoseHistory()
         self.states: deque = deque(maxlen=16)      # (t, x, y, θ unwrapped, people P×3)
@@ -127,7 +126,7 @@ class LiveScans:
         noisy = dist + self.rng.normal(size=len(dist)) * p.noise_fraction * np.where(np.isfinite(dist), dist, 0.0)
         bad = ((self.rng.random(len(dist)) < p.dropout_probability) | ~np.isfinite(noisy)
                | (noisy < p.range_min_m) | (noisy > p.range_max_m))
-        mm = np.where(bad, 0.0, np.round(np.where(bad, 0.0, noisy) * 1000.0))
+        mm = np.round(np.where(bad, 0.0, noisy) * 1000.0)          # 0: no return, as the device says
         hit = np.where(bad, HIT_NONE, hit)
         self._pending = tuple(np.concatenate((a, b)) for a, b in
                               zip(self._pending, (np.round(angle * 64.0) / 64.0 % 360.0, mm, hit, times)))

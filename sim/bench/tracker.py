@@ -35,7 +35,7 @@ from sim.lidar import LidarModel
 from sim.pedestrians import Crowd
 from sim.config import load_config
 from sim.robot import DiffDriveRobot
-from sim.encounters import load as load_scenario
+from sim.encounters import SPLITS, load as load_scenario
 from sim.world import World
 from sim.bench.live_scans import LiveScans
 from sim.bench.replay import RUN_DIR_NAME, drawing, follower, load_trail, to_world
@@ -93,7 +93,8 @@ def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_ma
     published = []
     for k in range(steps):
         if live is not None:
-            live.record(world.t, world.robot.pose, np.column_stack([world.crowd.pos, world.crowd.radius]))
+            people = np.column_stack([world.crowd.pos, world.crowd.radius])
+            live.record(world.t, world.robot.pose, people)
         if k % scan_every == 0:
             if live is None:
                 scan, hits = lidar.scan(world, lidar_rng, world.t)
@@ -110,7 +111,8 @@ def run_episode(name: str, run: int, seed: int, scans: str = "instant", known_ma
                     seen.update(int(i) for i in hit)
                 # scored where they predict the people now (the last scan closed before now)
                 ahead = world.t - tracker.last_stamp if tracker.last_stamp is not None else 0.0
-                tracks = [dataclasses.replace(t, x=t.x + t.vx * ahead, y=t.y + t.vy * ahead) for t in published]
+                tracks = [dataclasses.replace(t, x=t.x + t.vx * ahead, y=t.y + t.vy * ahead)
+                          for t in published]
             now = world.t
             for i in seen:
                 first_sight.setdefault(int(world.crowd.ids[i]), now)
@@ -197,8 +199,6 @@ def _fmt(v, d=3):
 
 
 def run(args) -> int:
-    from sim.encounters import SPLITS
-
     results = {}
     seed = SPLITS[args.split] if args.split else args.seed
     follow = Path(args.follow) if args.follow else None
