@@ -81,6 +81,38 @@ def cast_rays(ox, oy, angles, segments, circles, peds):
     return dist, hit
 
 
+BEAMS_PER_ORIGIN = 32   # a swept revolution is cast from one origin per express capsule (4 ms)
+
+
+def cast_swept(poses: np.ndarray, angles: np.ndarray, segments, circles, people_at,
+               mount=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """Distances and hit codes of beams measured one after the other: beam i along ``angles[i]``
+    (lidar frame) from the lidar on a robot at ``poses[i]`` (x, y, θ at its time). Each beam
+    turns with the body at its own time; the origin, and ``people_at(i)`` (P×3 [x, y, r] as at
+    beam i), are taken once per :data:`BEAMS_PER_ORIGIN` beams (4 ms: 3 mm at 0.8 m/s). What
+    the real-time sim's RPLIDAR emulator and the bench's live scans both measure."""
+    n = len(angles)
+    dist = np.full(n, np.inf)
+    hit = np.full(n, HIT_NONE, dtype=np.int64)
+    mx, my, myaw = mount
+    for lo in range(0, n, BEAMS_PER_ORIGIN):
+        hi = min(lo + BEAMS_PER_ORIGIN, n)
+        mid = (lo + hi) // 2
+        x, y, th = poses[mid]
+        c, s = math.cos(th), math.sin(th)
+        dist[lo:hi], hit[lo:hi] = cast_rays(x + c * mx - s * my, y + s * mx + c * my,
+                                            angles[lo:hi] + poses[lo:hi, 2] + myaw, segments, circles,
+                                            people_at(mid))
+    return dist, hit
+
+
+def noisy(dist: np.ndarray, rng: np.random.Generator, p: "LidarParams") -> tuple[np.ndarray, np.ndarray]:
+    """The ranges with their Gaussian noise (σ a fraction of the range) and which beams dropped
+    out; the same two draws whatever the scene, so the streams stay aligned."""
+    ranges = dist + rng.normal(size=len(dist)) * p.noise_fraction * np.where(np.isfinite(dist), dist, 0.0)
+    return ranges, rng.random(len(dist)) < p.dropout_probability
+
+
 class LidarModel:
     """Takes scans of a :class:`~sim.world.World` as :class:`~dompi.msgs.Scan` messages."""
 
@@ -110,9 +142,7 @@ class LidarModel:
         peds = np.column_stack([world.crowd.pos, world.crowd.radius]).reshape(-1, 3)
         dist, hit = cast_rays(ox, oy, self.beam_angles + oth, segments,
                               world.static.circle_array, peds)
-        noise = rng.normal(size=p.beams)
-        dropout = rng.random(p.beams) < p.dropout_probability
-        ranges = dist + noise * p.noise_fraction * np.where(np.isfinite(dist), dist, 0.0)
+        ranges, dropout = noisy(dist, rng, p)
         invalid = dropout | ~np.isfinite(ranges) | (ranges < p.range_min_m) | (ranges > p.range_max_m)
         ranges = np.where(invalid, np.inf, ranges).astype(np.float32)
         hit = np.where(invalid, HIT_NONE, hit)

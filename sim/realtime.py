@@ -14,7 +14,7 @@ from dompi.msgs import SimTruth
 from dompi.planning import Footprint
 
 from .devices.chassis import SimulatedChassis
-from .lidar import LidarModel, LidarParams, cast_rays
+from .lidar import LidarModel, LidarParams, cast_swept, noisy
 from .pedestrians import Crowd
 from .robot import DiffDriveRobot, RobotParams
 from .scenario import Episode
@@ -86,9 +86,6 @@ class OdomFrame:
         return float(x), float(y), th
 
 
-BEAMS_PER_ORIGIN = 32     # an express capsule
-
-
 class WorldLidar:
     """The emulator's range source: rays at the asked angles from where the lidar was at each
     beam's own time (the chassis' pose trace), with the lidar model's noise and dropouts. A
@@ -110,18 +107,11 @@ class WorldLidar:
         body = self.world.world.robot
         angles = np.asarray(angles_rad, float)
         poses = body.to_world(body.chassis.body_pose_at(np.broadcast_to(t, angles.shape)))
-        d = np.full(len(angles), np.inf)
-        for lo in range(0, len(angles), BEAMS_PER_ORIGIN):
-            hi = lo + BEAMS_PER_ORIGIN
-            # each beam turned with the body at its time; the origin per 32 beams (4 ms of travel:
-            # 3 mm at 0.8 m/s)
-            ox, oy, _ = self.model.origin(poses[(lo + min(hi, len(angles))) // 2])
-            heading = poses[lo:hi, 2] + self.model.p.mount_yaw_rad
-            d[lo:hi], _ = cast_rays(ox, oy, angles[lo:hi] + heading, self.segments, self.circles, peds)
-        noise = self.rng.normal(size=len(d)) * self.p.noise_fraction * np.where(np.isfinite(d), d, 0.0)
-        r = d + noise
-        bad = (self.rng.random(len(d)) < self.p.dropout_probability) | ~np.isfinite(r)
-        return np.where(bad, np.inf, r)
+        p = self.model.p
+        d, _ = cast_swept(poses, angles, self.segments, self.circles, lambda i: peds,
+                          (p.mount_x_m, p.mount_y_m, p.mount_yaw_rad))
+        r, dropout = noisy(d, self.rng, self.p)
+        return np.where(dropout | ~np.isfinite(r), np.inf, r)
 
 
 class RealTimeWorld:

@@ -27,10 +27,7 @@ from services.lidar.params import LidarParams as DriverParams
 from services.lidar.scan_builder import ScanBuilder
 from services.lidar.stream import Revolution
 from sim.devices.rplidar import EmulatorParams
-from sim.lidar import HIT_NONE, LidarParams, cast_rays
-
-BEAMS_PER_ORIGIN = 32      # the emulator casts one express capsule (32 samples) from one origin
-
+from sim.lidar import HIT_NONE, LidarParams, cast_swept, noisy
 
 class LiveScans:
     """``record`` each world step, ``take`` the revolutions completed at each scan step."""
@@ -111,22 +108,11 @@ class LiveScans:
         ms = np.arange(m0, m1)
         angle = np.mod(self.theta0 + ms * self.deg_per_sample, 360.0)
         times = self.t0 + ms / self.sps
-        poses = self._poses(times)
-        dist = np.full(len(ms), np.inf)
-        hit = np.full(len(ms), HIT_NONE, np.int64)
-        for lo in range(0, len(ms), BEAMS_PER_ORIGIN):
-            hi = min(lo + BEAMS_PER_ORIGIN, len(ms))
-            mid = (lo + hi) // 2
-            x, y, th = poses[mid]
-            c, s = math.cos(th), math.sin(th)
-            ox, oy = x + c * p.mount_x_m - s * p.mount_y_m, y + s * p.mount_x_m + c * p.mount_y_m
-            heading = poses[lo:hi, 2] + p.mount_yaw_rad
-            dist[lo:hi], hit[lo:hi] = cast_rays(ox, oy, np.radians(-angle[lo:hi]) + heading, self.segments,
-                                                self.circles, self._people(times[mid]))
-        noisy = dist + self.rng.normal(size=len(dist)) * p.noise_fraction * np.where(np.isfinite(dist), dist, 0.0)
-        bad = ((self.rng.random(len(dist)) < p.dropout_probability) | ~np.isfinite(noisy)
-               | (noisy < p.range_min_m) | (noisy > p.range_max_m))
-        mm = np.round(np.where(bad, 0.0, noisy) * 1000.0)          # 0: no return, as the device says
+        dist, hit = cast_swept(self._poses(times), np.radians(-angle), self.segments, self.circles,
+                               lambda i: self._people(times[i]), (p.mount_x_m, p.mount_y_m, p.mount_yaw_rad))
+        ranges, dropout = noisy(dist, self.rng, p)
+        bad = dropout | ~np.isfinite(ranges) | (ranges < p.range_min_m) | (ranges > p.range_max_m)
+        mm = np.round(np.where(bad, 0.0, ranges) * 1000.0)          # 0: no return, as the device says
         hit = np.where(bad, HIT_NONE, hit)
         self._pending = tuple(np.concatenate((a, b)) for a, b in
                               zip(self._pending, (np.round(angle * 64.0) / 64.0 % 360.0, mm, hit, times)))
