@@ -26,15 +26,15 @@ def motion(t, v=0.8, w=1.5):
     return np.array([v / w * math.sin(th), v / w * (1 - math.cos(th)), th])
 
 
-def swept_scan(stamp, scan_time=0.1, first=400):
+def swept_scan(stamp, scan_time=0.1, first=400, w=1.5, boxes=BOXES, circles=PILLARS):
     """Beam k-th in time is index (first - k) mod N (a clockwise head), each cast at its pose."""
     scan = Scan(stamp=stamp, ranges=np.zeros(N, np.float32), scan_time=scan_time,
                 time_increment=-scan_time / N, first_beam=first)
     times = beam_times(scan)
     ranges = np.empty(N)
     for i in range(N):
-        x, y, th = motion(times[i])
-        d, _ = cast_rays(x, y, np.array([-math.pi + i * INC + th]), BOXES, PILLARS, np.zeros((0, 3)))
+        x, y, th = motion(times[i], w=w)
+        d, _ = cast_rays(x, y, np.array([-math.pi + i * INC + th]), boxes, circles, np.zeros((0, 3)))
         ranges[i] = d[0]
     return Scan(stamp=stamp, ranges=ranges.astype(np.float32), scan_time=scan_time,
                 time_increment=-scan_time / N, first_beam=first)
@@ -46,10 +46,10 @@ def instant_scan(pose):
     return d
 
 
-def history(t_end):
+def history(t_end, w=1.5):
     h = PoseHistory()
     for t in np.arange(0.0, t_end + 1e-9, 0.02):          # 50 Hz odometry
-        h.add(float(t), tuple(motion(t)))
+        h.add(float(t), tuple(motion(t, w=w)))
     return h
 
 
@@ -133,23 +133,13 @@ def test_the_gap_between_two_people_abreast_survives_the_de_skew_of_a_turning_ro
     """Two people 8 m ahead, 0.19 m apart (three beams of nothing between them): the de-skewed
     scan keeps the three empty beams, so the tracker can split them (more than two missing).
     Filling every empty beam next to a return ate one of them at each binning."""
-    none = np.zeros((0, 4))
     for stamp in (0.3, 1.0, 1.37):
         pose = motion(stamp, w=0.5)
         ahead = pose[:2] + 8.0 * np.array([math.cos(pose[2]), math.sin(pose[2])])
         side = 0.355 * np.array([-math.sin(pose[2]), math.cos(pose[2])])
         people = np.array([[*(ahead + side), 0.26], [*(ahead - side), 0.26]])
-        scan = Scan(stamp=stamp, ranges=np.zeros(N, np.float32), scan_time=0.1,
-                    time_increment=-0.1 / N, first_beam=200)      # the seam off to the side
-        ranges = np.empty(N)
-        for i, t in enumerate(beam_times(scan)):
-            x, y, th = motion(t, w=0.5)
-            ranges[i] = cast_rays(x, y, np.array([-math.pi + i * INC + th]), none, people, np.zeros((0, 3)))[0][0]
-        h = PoseHistory()
-        for t in np.arange(0.0, stamp + 0.05, 0.02):
-            h.add(float(t), tuple(motion(t, w=0.5)))
-        out, _ = deskew(Scan(stamp=stamp, ranges=ranges.astype(np.float32), scan_time=0.1,
-                             time_increment=-0.1 / N, first_beam=200), h)
+        scan = swept_scan(stamp, first=200, w=0.5, boxes=np.zeros((0, 4)), circles=people)   # seam aside
+        out, _ = deskew(scan, history(stamp + 0.05, w=0.5))
         hits = np.flatnonzero(np.isfinite(out.ranges))
         between = np.diff(hits) - 1
         assert sorted(between[between > 0]) == [3], f"at {stamp} s the gaps are {between[between > 0]}"
