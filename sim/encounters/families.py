@@ -80,7 +80,13 @@ def overtaking(ctx: Context) -> list[dict]:
 
 
 def overtaken(ctx: Context) -> list[dict]:
-    d, speed, behind = ctx.side() * ctx.u("offset_m"), ctx.u("speed_mps"), ctx.u("start_behind_m")
+    """Someone faster from behind, passing beside the robot's line; in a corridor no nearer the
+    wall than ``wall_gap_m`` (shoulder to wall), as people walk: drawn farther out, their body
+    ran along inside the wall, merged with it in every scan."""
+    side, offset = ctx.side(), ctx.u("offset_m")
+    speed, behind = ctx.u("speed_mps"), ctx.u("start_behind_m")
+    room = ctx.layout.face_m - ctx.timing["radius_m"][1] - ctx.spec["wall_gap_m"]
+    d = side * min(offset, room)
     return [_person(ctx.layout.along(-behind, ctx.layout.length_m + 2.5, d), speed)]
 
 

@@ -34,6 +34,7 @@ families:
     offset_m: [0.45, 0.9]       # they mean to pass beside the robot's line (either side)
     speed_mps: [1.1, 1.5]
     start_behind_m: [1.2, 2.5]  # behind the robot's centre, along the route
+    wall_gap_m: 0.1             # at least this between their shoulder and a wall
   crossing:
     layouts: [hall, aisle]
     angle_deg: [45.0, 135.0]    # of their walk to the robot's heading

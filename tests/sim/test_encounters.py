@@ -34,6 +34,21 @@ def test_every_family_draws_people_inside_the_world_and_clear_of_the_robot(famil
         assert ep.meta["family"] == family and ep.meta["free_path_s"] > 0
 
 
+@pytest.mark.parametrize("family", ["head_on", "overtaking", "overtaken"])
+def test_people_walking_along_the_route_keep_their_bodies_clear_of_the_walls(family):
+    # drawn beside the route in a corridor, a walker whose shoulder ran inside the wall was
+    # merged with it in every scan (and erased with it by the map filter)
+    for split in ("dev", "eval"):
+        for run in range(50):
+            ep = scenario_episode(key(family), SPLITS[split], run)
+            for p in ep.pedestrians:
+                w = p.waypoints
+                gap = min(ep.static.clearance(*(a + f * (b - a)), 0.0, Footprint(0.01, 0.01))
+                          for a, b in zip(w[:-1], w[1:]) for f in np.linspace(0.0, 1.0, 25))
+                gap -= p.radius_m
+                assert gap > 0.05, f"{family} {split} run {run}: {gap:.2f} m from a wall"
+
+
 def test_episodes_repeat_for_a_seed_and_differ_between_runs_and_families():
     a = scenario_episode(key("crossing"), EVAL_SEED, 3)
     b = scenario_episode(key("crossing"), EVAL_SEED, 3)
