@@ -264,6 +264,10 @@ tracker:
     gate_chi2: 13.8               # 99.9 % for 2 dof
     max_gate_m: 1.2
     unfitted_std_m: 0.05          # extra R when the prior radius placed the centre
+    manoeuvre_gate_m: 0.5         # a confirmed track no detection met in its gate takes an unclaimed
+                                  # one this near (someone stopped or turned sharply), its velocity
+    manoeuvre_velocity_std_mps: 0.7  # variance raised by this squared first: the new course in a scan
+    manoeuvre_back_m: 0.15        # but none farther back than this behind its last measured centre
   lifecycle:
     confirm_hits: 3               # M of
     confirm_window: 5             # N scans

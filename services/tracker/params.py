@@ -48,6 +48,9 @@ class FilterParams:
     gate_chi2: float = param(13.8, gt=0.0)            # 99.9 % for 2 degrees of freedom
     max_gate_m: float = param(1.2, gt=0.0)            # and never farther than this
     unfitted_std_m: float = param(0.05, ge=0.0)       # added to R when the prior radius placed it
+    manoeuvre_gate_m: float = param(0.5, ge=0.0)      # a confirmed track its gate missed takes
+    manoeuvre_velocity_std_mps: float = param(0.7, ge=0.0)  # one this near, its velocity freed
+    manoeuvre_back_m: float = param(0.15, ge=0.0)     # but none this far back along its course
 
 
 @dataclass(frozen=True)

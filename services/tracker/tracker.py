@@ -4,10 +4,12 @@ Each track is a ``filterpy.kalman.KalmanFilter`` on the constant-velocity state 
 with white-noise-acceleration Q (``Q_discrete_white_noise``, block size 2) and a measurement
 noise R from the circle fit's quality. Association is the Hungarian method
 (``scipy.optimize.linear_sum_assignment``) on the Mahalanobis distance of each detection to each
-track's predicted position, gated by χ² and a hard distance; impossible pairs get a large finite
-cost (all-inf rows make the solver raise) and are dropped after. Lifecycle: tentative until M hits
-in the last N scans, then confirmed; coasting (predicted, not updated) for up to ``max_coast_s``;
-then deleted. Ids are unique and never reused.
+track's position when the detection was measured, gated by χ² and a hard distance; impossible
+pairs get a large finite cost (all-inf rows make the solver raise) and are dropped after. A
+confirmed track left without a detection takes an unclaimed one just outside its gate in a second
+pass (someone who stopped or turned sharply), its velocity's variance raised first. Lifecycle:
+tentative until M hits in the last N scans, then confirmed; coasting (predicted, not updated) for
+up to ``max_coast_s``; then deleted. Ids are unique and never reused.
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ class _Track:
     confirmed: bool = False
     static_run: int = 0       # static detections met in a row
     evidence: deque = field(default_factory=lambda: deque(maxlen=10))   # its detections' (hits, frees)
+    course_since: float = -math.inf   # motion is judged on centres from here on (a manoeuvre)
 
 
 def load_params() -> TrackerParams:
@@ -141,49 +144,98 @@ class Tracker:
         for t in self.tracks:
             t.kf.predict(F=F, Q=Q)
 
-    def _fold_in(self, t: _Track, d: Circle, before, dt: float, stamp: float) -> None:
+    def _fold_in(self, t: _Track, d: Circle, before, dt: float, stamp: float,
+                 manoeuvre: bool = False) -> None:
         """The filter's update with a detection, at the time it was measured: a spinning head
         passes someone up to a revolution before the scan's stamp, when they were a walking
         step behind where they are at it. Then the track is predicted on to the stamp, as the
-        others are. ``before``: its state at the last scan, from which it goes to that time."""
+        others are. ``before``: its state at the last scan, from which it goes to that time.
+        ``manoeuvre``: met outside its gate (they stopped or turned): the velocity's variance
+        at the last scan is raised first, so the filter takes the new course in a scan or two
+        instead of holding the old one until the next miss."""
         z, R = np.array([d.x, d.y]), np.eye(2) * self._meas_var(d)
-        lag = 0.0 if before is None else min(max(stamp - d.time, 0.0), dt)
-        if lag <= 0.0:
+        lag = min(max(stamp - d.time, 0.0), dt)
+        if lag <= 0.0 and not manoeuvre:
             t.kf.update(z, R=R)
             return
         t.kf.x, t.kf.P = before[0].copy(), before[1].copy()
+        if manoeuvre:
+            extra = self.p.filter.manoeuvre_velocity_std_mps ** 2
+            t.kf.P[1, 1] += extra
+            t.kf.P[3, 3] += extra
         if dt - lag > 0.0:
             F, Q = self._transition(dt - lag, keep=False)
             t.kf.predict(F=F, Q=Q)
         t.kf.update(z, R=R)
-        F, Q = self._transition(lag, keep=False)
-        t.kf.predict(F=F, Q=Q)
+        if lag > 0.0:
+            F, Q = self._transition(lag, keep=False)
+            t.kf.predict(F=F, Q=Q)
 
     # ------------------------------------------------------------------ association
 
-    def _associate(self, detections: list[Circle]):
+    def _associate(self, detections: list[Circle], stamp: float, dt: float):
+        """(track, detection, manoeuvre) pairs, unmatched tracks, unmatched detections. Each
+        detection is compared with where the track was when it was measured (up to a
+        revolution before the stamp: a walker is a step behind the stamp's prediction there).
+        A confirmed track no detection met inside its χ² gate takes, in a second pass, the one
+        unclaimed non-static detection within ``manoeuvre_gate_m`` of it, if no other track is
+        that near it: someone who stopped or turned sharply walks out of a gate sized for steady
+        walking within two scans (1.4 m/s to a standstill is 0.14 m off the prediction a scan,
+        and growing), and would otherwise be dropped for a new track that starts from standing,
+        while the old one coasts on along the old course."""
         if not self.tracks or not detections:
             return [], list(range(len(self.tracks))), list(range(len(detections)))
         f = self.p.filter
         z = np.array([[d.x, d.y] for d in detections])
         r = np.array([self._meas_var(d) for d in detections])
+        lag = np.clip(stamp - np.array([d.time for d in detections]), 0.0, max(dt, 0.0))
         pred = np.array([[t.kf.x[0], t.kf.x[2]] for t in self.tracks])
+        vel = np.array([[t.kf.x[1], t.kf.x[3]] for t in self.tracks])
         P = np.array([[t.kf.P[0, 0], t.kf.P[0, 2], t.kf.P[2, 2]] for t in self.tracks])
-        dx = z[None, :, 0] - pred[:, None, 0]
-        dy = z[None, :, 1] - pred[:, None, 1]
+        dx = z[None, :, 0] - (pred[:, None, 0] - vel[:, None, 0] * lag[None, :])
+        dy = z[None, :, 1] - (pred[:, None, 1] - vel[:, None, 1] * lag[None, :])
         # S = H P Hᵀ + R, 2×2 per pair; its inverse written out
         a = P[:, None, 0] + r[None, :]
         b = np.broadcast_to(P[:, None, 1], a.shape)
         c = P[:, None, 2] + r[None, :]
         m2 = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / (a * c - b * b)
-        feasible = (m2 <= f.gate_chi2) & (np.hypot(dx, dy) <= f.max_gate_m)
+        dist = np.hypot(dx, dy)
+        feasible = (m2 <= f.gate_chi2) & (dist <= f.max_gate_m)
         cost = np.where(feasible, m2, _FAR)
         rows, cols = linear_sum_assignment(cost)
-        pairs = [(i, j) for i, j in zip(rows, cols) if cost[i, j] < _FAR]
-        matched_t = {i for i, _ in pairs}
-        matched_d = {j for _, j in pairs}
+        pairs = [(i, j, False) for i, j in zip(rows, cols) if cost[i, j] < _FAR]
+        matched_t = {i for i, _, _ in pairs}
+        matched_d = {j for _, j, _ in pairs}
+        for i, j in self._manoeuvres(dist, z, vel, detections, matched_t, matched_d):
+            pairs.append((i, j, True))
+            matched_t.add(i)
+            matched_d.add(j)
         return (pairs, [i for i in range(len(self.tracks)) if i not in matched_t],
                 [j for j in range(len(detections)) if j not in matched_d])
+
+    def _manoeuvres(self, dist, z, vel, detections, matched_t, matched_d) -> list[tuple[int, int]]:
+        """The second pass: (track, detection) pairs with nobody else about (no other track
+        near the detection, no other free detection near the track), the detection not behind
+        where the track was last measured (a stop ends there, a turn goes off to a side; one
+        back along the course is two people walking in a line seen as one, or someone else)."""
+        f = self.p.filter
+        within = dist <= min(f.manoeuvre_gate_m, f.max_gate_m)
+        free = [j for j in range(len(detections)) if j not in matched_d and not detections[j].static]
+        out = []
+        for i, t in enumerate(self.tracks):
+            if i in matched_t or not t.confirmed or not t.seen:
+                continue
+            near = [j for j in free if within[i, j]]
+            if len(near) != 1 or within[:, near[0]].sum() != 1:
+                continue
+            j = near[0]
+            speed = math.hypot(vel[i, 0], vel[i, 1])
+            _, sx, sy = t.seen[-1]
+            back = -((z[j, 0] - sx) * vel[i, 0] + (z[j, 1] - sy) * vel[i, 1]) / max(speed, 1e-9)
+            if speed < self.p.lifecycle.moving_speed_mps or back <= f.manoeuvre_back_m:
+                out.append((i, j))
+                free.remove(j)
+        return out
 
     # ------------------------------------------------------------------ the step
 
@@ -196,17 +248,19 @@ class Tracker:
         self._origin = (float(pose[0]), float(pose[1]))
         dt = 0.0 if self.last_stamp is None else stamp - self.last_stamp
         self.last_stamp = stamp
-        before = None if beam_times is None else [(t.kf.x.copy(), t.kf.P.copy()) for t in self.tracks]
+        before = [(t.kf.x.copy(), t.kf.P.copy()) for t in self.tracks]
         self._predict(dt)
         detections = self.detect(scan, pose, beam_times)
         for d in detections:
             if d.time is None:
                 d.time = stamp        # a scan taken at one instant: every return at its stamp
-        pairs, unmatched_tracks, unmatched_dets = self._associate(detections)
+        pairs, unmatched_tracks, unmatched_dets = self._associate(detections, stamp, dt)
         lc = self.p.lifecycle
-        for i, j in pairs:
+        for i, j, manoeuvre in pairs:
             t, d = self.tracks[i], detections[j]
-            self._fold_in(t, d, None if before is None else before[i], dt, stamp)
+            self._fold_in(t, d, before[i], dt, stamp, manoeuvre)
+            if manoeuvre and t.seen:      # the new course is judged on its own centres
+                t.course_since = t.seen[-1][0]
             t.last_hit = stamp
             t.hits += 1
             t.history.append(stamp)
@@ -268,9 +322,11 @@ class Tracker:
         twice the scatter about the fit, in the filter velocity's direction. A static object's
         fit slides back and forth as the view changes (range noise, corners turning in and out
         of sight, a first detection from few points) and does not get there; a person walking
-        at 1 m/s does within four scans."""
+        at 1 m/s does within four scans. After a manoeuvre only the centres since count: the old
+        course's would bend the fit off the new one and hide it for most of the window."""
         lc = self.p.lifecycle
-        pts = np.array([(tt, px, py) for tt, px, py in t.seen if stamp - tt <= lc.motion_window_s + 1e-9])
+        pts = np.array([(tt, px, py) for tt, px, py in t.seen
+                        if stamp - tt <= lc.motion_window_s + 1e-9 and tt >= t.course_since])
         if len(pts) < lc.motion_min_points:
             return False
         n = len(pts)                     # sum / n is mean's own arithmetic, without its overhead

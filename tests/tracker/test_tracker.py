@@ -252,6 +252,35 @@ def test_a_person_who_stops_keeps_their_id_and_is_not_reported_moving():
     assert (final.vx, final.vy) == (0.0, 0.0)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_a_walker_who_turns_sharply_keeps_their_id_and_their_new_course(seed):
+    # across the robot's front 7 m out at 1.4 m/s, then straight at it: a velocity change of
+    # 2 m/s between two scans walks them out of a gate sized for steady walking within two
+    # scans; the track must take the new course, not coast on along the old one while a new
+    # track starts on them from standing
+    turn, step = 15, 0.14
+    frames = [[(7.0, -1.5 + step * k, 0.25)] for k in range(turn + 1)]
+    y = -1.5 + step * turn
+    frames += [[(7.0 - step * k, y, 0.25)] for k in range(1, 16)]
+    history = run_tracker(frames, seed=seed)
+    assert len({t.id for frame in history[3:] for t in frame if t.confirmed}) == 1
+    t = history[turn + 5][0]                        # half a second after the turn
+    assert t.vx < -0.9 and abs(t.vy) < 0.5, (t.vx, t.vy)
+
+
+def test_someone_just_behind_a_walker_who_vanishes_is_not_taken_for_them():
+    # a walker at 1.2 m/s goes out of sight; the next thing near is someone standing 0.35 m
+    # back along their course (people in single file seen as one, a follower): outside the
+    # walker's gate and inside the stop-or-turn pass's reach, but behind where the walker was
+    # last measured, so not them
+    frames = [[(4.0, -1.5 + 0.12 * k, 0.25)] for k in range(15)]
+    y_last = -1.5 + 0.12 * 14
+    frames += [[(4.0, y_last - 0.35, 0.25)] for _ in range(6)]
+    history = run_tracker(frames)
+    walker = history[14][0].id
+    assert all(t.id != walker for t in history[-1] if abs(t.y - (y_last - 0.35)) < 0.2)
+
+
 def test_a_track_coasts_then_dies():
     frames = [[(4.0, -1.0 + 0.1 * k, 0.3)] for k in range(10)] + [[] for _ in range(15)]
     history = run_tracker(frames, noise=0.0)
