@@ -222,11 +222,11 @@ class Tracker:
         within = dist <= min(f.manoeuvre_gate_m, f.max_gate_m)
         free = [j for j in range(len(detections)) if j not in matched_d and not detections[j].static]
         out = []
-        for i, t in enumerate(self.tracks):
-            if i in matched_t or not t.confirmed or not t.seen:
+        for i, t in enumerate(self.tracks):     # a confirmed track has been seen at least once
+            if i in matched_t or not t.confirmed:
                 continue
             near = [j for j in free if within[i, j]]
-            if len(near) != 1 or within[:, near[0]].sum() != 1:
+            if len(near) != 1 or within[:, near[0]].sum() != 1:   # no other track can claim it
                 continue
             j = near[0]
             speed = math.hypot(vel[i, 0], vel[i, 1])
@@ -234,7 +234,6 @@ class Tracker:
             back = -((z[j, 0] - sx) * vel[i, 0] + (z[j, 1] - sy) * vel[i, 1]) / max(speed, 1e-9)
             if speed < self.p.lifecycle.moving_speed_mps or back <= f.manoeuvre_back_m:
                 out.append((i, j))
-                free.remove(j)
         return out
 
     # ------------------------------------------------------------------ the step
@@ -259,7 +258,7 @@ class Tracker:
         for i, j, manoeuvre in pairs:
             t, d = self.tracks[i], detections[j]
             self._fold_in(t, d, before[i], dt, stamp, manoeuvre)
-            if manoeuvre and t.seen:      # the new course is judged on its own centres
+            if manoeuvre:                 # the new course is judged on its own centres
                 t.course_since = t.seen[-1][0]
             t.last_hit = stamp
             t.hits += 1
