@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..world import Box
-from .layout import Layout
+from .layout import END_M, Layout
 
 WALK_ON_M = 3.0      # people walk on this far past the robot's route
 
@@ -156,16 +156,53 @@ def group(ctx: Context) -> list[dict]:
             # brings the middle of the group to s_m at the robot's time there
             s0 = s_m + speed * arrive + (i * spacing if formation == "line" else 0.0)
             di = d + (k * spacing if formation == "abreast" else 0.0)
-            s0 = min(s0, lay.length_m + 2.0)
-            people.append(_person(lay.along(s0, -2.5, di), speed))
+            # in the hall, and a line in file there: each the spacing before the next at most,
+            # and halting in file at the hall's end, not all on one spot at either
+            back = (n - 1 - i) * spacing if formation == "line" else 0.0
+            s0 = min(s0, lay.length_m + 2.0 - back)
+            people.append(_person(lay.along(s0, -2.5 + (i * spacing if formation == "line" else 0.0), di),
+                                  speed))
         elif formation == "abreast":   # side by side: each crosses the route a little apart
             at = s_m + k * spacing / max(math.sin(angle), 1e-3)
             pts, delay, _ = _crossing_walk(ctx, at, angle, side, speed, arrive)
             people.append(_person(pts, speed, delay))
         else:                          # in a line: the same crossing, one behind the other
-            pts, delay, _ = _crossing_walk(ctx, s_m, angle, side, speed, arrive + i * spacing / speed)
-            people.append(_person(pts, speed, delay))
+            if i == 0:
+                lead, delay, _ = _crossing_walk(ctx, s_m, angle, side, speed, arrive)
+            people.append(_person(_behind(lay, lead, angle, spacing, i * spacing), speed, delay))
     return people
+
+
+def _behind(lay: Layout, walk: np.ndarray, angle: float, spacing: float, back_m: float) -> np.ndarray:
+    """The walk of someone ``back_m`` behind its walker on their way, setting off with them: back
+    along the crossing line as far as the hall lets anyone stand (``lateral_max_m``), then along
+    the wall, on the side the crossing comes from unless the hall ends there, the corner cut
+    ``spacing`` each way so that two in the line never round it closer than about 0.9 ×
+    ``spacing``. So a line sets off together and keeps its spacing; waiting at one start point
+    for their turn, its people would stand inside one another."""
+    if back_m <= 0.0:
+        return walk
+    start, target = walk[0], walk[1]
+    dist = float(np.hypot(*(target - start)))
+    e = (target - start) / max(dist, 1e-9)
+    line = lay.lateral_max_m / max(math.sin(angle), 1e-3)    # the crossing line inside the hall
+    corner = target - e * line
+    ahead = 1.0 if e[0] >= 0.0 else -1.0                     # the crossing's way along the route
+    cb = min(spacing, 0.5 * line)
+    b = corner + e * cb                                      # the cut corner, on the crossing line
+    u = back_m - float(np.hypot(*(b - start))) * (1.0 if dist <= line - cb else -1.0)
+    if u <= 0.0:                                             # still on the crossing line
+        return np.vstack([b + e * -u, walk[1:]])
+    lo, hi = -END_M + 0.5, lay.length_m + END_M - 0.5
+    for along in (-ahead, ahead):
+        a = corner + np.array([along * spacing, 0.0])        # and on the wall's
+        cut = float(np.hypot(*(a - b)))
+        if u <= cut:
+            return np.vstack([b + (a - b) / cut * u, b, walk[1:]])
+        wait = a + np.array([along * (u - cut), 0.0])
+        if lo <= wait[0] <= hi:
+            return np.vstack([wait, a, b, walk[1:]])
+    raise ValueError(f"a line of people {back_m:.1f} m long does not fit the hall")
 
 
 def stop_and_go(ctx: Context) -> list[dict]:

@@ -49,6 +49,24 @@ def test_people_walking_along_the_route_keep_their_bodies_clear_of_the_walls(fam
                 assert gap > 0.05, f"{family} {split} run {run}: {gap:.2f} m from a wall"
 
 
+def test_a_group_never_stands_or_walks_inside_itself_in_the_hall():
+    # a line waiting at one start point for its turns, or clipped to the hall's end, stood
+    # (and walked) inside one another: the lidar saw one body where the drawing had three
+    for split in ("dev", "eval"):
+        for run in range(50):
+            ep = scenario_episode(key("group"), SPLITS[split], run)
+            crowd, rng = Crowd(ep.pedestrians), np.random.default_rng(0)
+            inner = ep.meta["width_m"] / 2 - 0.1     # beyond the walls they walk out of sight
+            for k in range(int(ep.timeout_s / 0.1)):
+                crowd.step(k * 0.1, 0.1, rng)
+                seen = np.abs(crowd.pos[:, 1]) < inner
+                pos, r = crowd.pos[seen], crowd.radius[seen]
+                gap = np.hypot(*(pos[:, None] - pos[None]).transpose(2, 0, 1)) - r[:, None] - r[None]
+                gap[np.diag_indices(len(pos))] = np.inf
+                assert len(pos) < 2 or gap.min() > 0.0, \
+                    f"group {split} run {run} at {k * 0.1:.1f} s: two people {-gap.min():.2f} m inside one another"
+
+
 def test_episodes_repeat_for_a_seed_and_differ_between_runs_and_families():
     a = scenario_episode(key("crossing"), EVAL_SEED, 3)
     b = scenario_episode(key("crossing"), EVAL_SEED, 3)
