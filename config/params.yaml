@@ -272,6 +272,8 @@ tracker:
     confirm_hits: 3               # M of
     confirm_window: 5             # N scans
     max_coast_s: 1.0
+    hidden_coast_s: 2.0           # a confirmed track the scan cannot see (something nearer on most of
+    hidden_margin_m: 0.1          # its beams, by this) coasts this long: the one behind in a file
     moving_speed_mps: 0.15
     duplicate_distance_m: 0.35
     motion_window_s: 1.0          # a velocity is reported only once the measured centres of the

@@ -58,6 +58,10 @@ class LifecycleParams:
     confirm_hits: int = param(3, ge=1)                # M of
     confirm_window: int = param(5, ge=1)              # N scans
     max_coast_s: float = param(1.0, ge=0.0)           # predicted only, then deleted
+    # a confirmed track whose body the scan cannot see (something nearer on most of its beams)
+    # coasts this long instead: in a file of walkers the one behind is hidden for seconds
+    hidden_coast_s: float = param(2.0, ge=0.0)
+    hidden_margin_m: float = param(0.1, ge=0.0)       # nearer than its front by this: in front of it
     moving_speed_mps: float = param(0.15, ge=0.0)     # slower is reported with zero velocity
     duplicate_distance_m: float = param(0.35, gt=0.0)  # closer detections / tracks are one body
     motion_window_s: float = param(1.0, gt=0.0)       # the measured centres that show motion

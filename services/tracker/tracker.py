@@ -9,7 +9,8 @@ pairs get a large finite cost (all-inf rows make the solver raise) and are dropp
 confirmed track left without a detection takes an unclaimed one just outside its gate in a second
 pass (someone who stopped or turned sharply), its velocity's variance raised first. Lifecycle:
 tentative until M hits in the last N scans, then confirmed; coasting (predicted, not updated) for
-up to ``max_coast_s``; then deleted. Ids are unique and never reused.
+up to ``max_coast_s``, or ``hidden_coast_s`` for a walker whose body the scan cannot see (something
+nearer on its beams); then deleted. Ids are unique and never reused.
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ class _Track:
     static_run: int = 0       # static detections met in a row
     evidence: deque = field(default_factory=lambda: deque(maxlen=10))   # its detections' (hits, frees)
     course_since: float = -math.inf   # motion is judged on centres from here on (a manoeuvre)
+    walking: bool = False     # its velocity was reported when it was last measured
 
 
 def load_params() -> TrackerParams:
@@ -285,13 +287,39 @@ class Tracker:
             if not t.confirmed and recent >= lc.confirm_hits:
                 t.confirmed = True
             coast = stamp - t.last_hit
-            if coast > lc.max_coast_s or (not t.confirmed and coast > window_s):
+            if not t.confirmed and coast > window_s:
+                continue
+            if coast > lc.max_coast_s and (coast > lc.hidden_coast_s or not t.walking
+                                           or not self._hidden(t, scan, pose)):
                 continue
             alive.append(t)
         self.tracks = self._without_duplicates(alive)
         if self.memory is not None:
             self.memory.add(scan, pose)
         return [self._message(t, stamp) for t in self.tracks]
+
+    def _hidden(self, t: _Track, scan: Scan, pose) -> bool:
+        """Most of the beams across where the track's body should be returned from nearer than
+        its front: someone or something stands between, so not seeing them says nothing."""
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        dx, dy = t.kf.x[0] - x, t.kf.x[2] - y
+        rho, r = math.hypot(dx, dy), max(t.radius, 0.05)
+        n, inc = len(scan.ranges), scan.angle_increment
+        if rho <= r or n == 0 or inc == 0.0:
+            return False
+        half = math.asin(r / rho) / abs(inc)
+        mid = ((math.atan2(dy, dx) - th - scan.angle_min) / inc) % (2 * math.pi / abs(inc))
+        beams = np.arange(math.ceil(mid - half), math.floor(mid + half) + 1)
+        if len(beams) == 0:
+            beams = np.array([round(mid)])
+        if n * abs(inc) >= 2 * math.pi - 1e-9:
+            beams %= n                      # a whole revolution: round past its seam
+        beams = beams[(beams >= 0) & (beams < n)]
+        if len(beams) == 0:
+            return False                    # outside the scan's field of view: unknown
+        ranges = scan.ranges[beams]
+        nearer = np.isfinite(ranges) & (ranges < rho - r - self.p.lifecycle.hidden_margin_m)
+        return 2 * int(nearer.sum()) > len(beams)
 
     def _without_duplicates(self, tracks: list[_Track]) -> list[_Track]:
         """Two tracks on one body: keep the older (a confirmed one first), drop the other."""
@@ -347,9 +375,13 @@ class Tracker:
     def _message(self, t: _Track, stamp: float) -> Track:
         x, vx, y, vy = t.kf.x
         structure = self._on_structure(t)
+        # coasting, motion is judged as when it was last measured: time without a look at
+        # someone is no evidence that they stopped
         if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
-                or structure or not self._shows_motion(t, vx, vy, stamp)):
+                or structure or not self._shows_motion(t, vx, vy, t.last_hit)):
             vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
+        if t.last_hit == stamp:
+            t.walking = vx != 0.0 or vy != 0.0
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),
                      radius=float(t.radius), radius_var=float(t.radius_var),
                      covariance=t.kf.P[_ORDER], age=float(stamp - t.born),

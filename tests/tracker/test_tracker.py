@@ -288,6 +288,27 @@ def test_a_track_coasts_then_dies():
     assert history[-1] == [], "after max_coast_s without a hit the track is deleted"
 
 
+def test_a_walker_hidden_behind_someone_keeps_their_id_and_course():
+    # 1.4 m/s across 5 m out, behind someone standing 2 m out (radius 0.5): hidden for 1.3 s,
+    # longer than a track coasts unseen. Predicted on behind them, the track is theirs again
+    # when they step out, moving all along; a new track would start from standing
+    frames = [[(2.0, 0.0, 0.5), (5.0, -3.0 + 0.14 * k, 0.25)] for k in range(45)]
+    history = run_tracker(frames)
+    walker = [[t for t in frame if t.confirmed and abs(t.x - 5.0) < 0.6] for frame in history]
+    assert len({t.id for frame in walker[3:] for t in frame}) == 1
+    # unseen from y ≈ 0.2 to 1.3 (scans 23-31): predicted on, and moving
+    assert all(walker[k] and walker[k][0].vy > 1.2 for k in range(23, 30)), "predicted on, moving"
+    assert walker[40] and abs(walker[40][0].vy - 1.4) < 0.15
+
+
+def test_something_standing_that_goes_out_of_sight_is_dropped_as_before():
+    # hidden or not, a body never seen to move is not kept on unseen past max_coast_s
+    frames = [[(5.0, 0.0, 0.25)] for _ in range(15)] + [[(2.0, 0.0, 0.5)] for _ in range(15)]
+    history = run_tracker(frames)
+    assert any(abs(t.x - 5.0) < 0.3 for t in history[20]), "coasting unseen a while"
+    assert not any(abs(t.x - 5.0) < 0.3 for t in history[-1])
+
+
 def test_no_detections_and_garbage_scans_do_not_crash():
     tracker = Tracker()
     assert tracker.update(scan_of([]), POSE) == []
