@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dompi.errors import UserError
+
 from ..world import Box
 from .layout import END_M, Layout
 
@@ -176,10 +178,10 @@ def group(ctx: Context) -> list[dict]:
 def _behind(lay: Layout, walk: np.ndarray, angle: float, spacing: float, back_m: float) -> np.ndarray:
     """The walk of someone ``back_m`` behind its walker on their way, setting off with them: back
     along the crossing line as far as the hall lets anyone stand (``lateral_max_m``), then along
-    the wall, on the side the crossing comes from unless the hall ends there, the corner cut
-    ``spacing`` each way so that two in the line never round it closer than about 0.9 ×
-    ``spacing``. So a line sets off together and keeps its spacing; waiting at one start point
-    for their turn, its people would stand inside one another."""
+    the wall, back the way the crossing runs along the route unless the hall ends there (then
+    the other way), the corner cut ``spacing`` each way so that two in the line never round it
+    closer than about 0.9 × ``spacing``. So a line sets off together and keeps its spacing;
+    waiting at one start point for their turn, its people would stand inside one another."""
     if back_m <= 0.0:
         return walk
     start, target = walk[0], walk[1]
@@ -202,7 +204,8 @@ def _behind(lay: Layout, walk: np.ndarray, angle: float, spacing: float, back_m:
         wait = a + np.array([along * (u - cut), 0.0])
         if lo <= wait[0] <= hi:
             return np.vstack([wait, a, b, walk[1:]])
-    raise ValueError(f"a line of people {back_m:.1f} m long does not fit the hall")
+    raise UserError(f"group: a line {back_m:.1f} m long does not fit along the hall's wall; "
+                    "draw fewer people (size) or closer (spacing_m)")
 
 
 def stop_and_go(ctx: Context) -> list[dict]:
