@@ -232,12 +232,15 @@ class Replanner:
 
     @staticmethod
     def _lookup(costmap, x, y) -> tuple[np.ndarray, np.ndarray]:
-        """(distance to structure, inside the costmap) at each point; inf outside."""
+        """(distance to structure, inside the costmap) at each point; inf outside. In the
+        field's own precision: the lane judges its side on that field in float32, and a side it
+        found just clear (a cell's centre exactly the clearance from a wall) read in float64
+        was just too close here, so that a detour the other way round was searched."""
         c = np.floor((x - costmap.origin[0]) / costmap.res).astype(np.int64)
         r = np.floor((y - costmap.origin[1]) / costmap.res).astype(np.int64)
         n = costmap.distance.shape[0]
         inside = (r >= 0) & (c >= 0) & (r < n) & (c < n)
-        out = np.full(len(x), np.inf)
+        out = np.full(len(x), np.inf, costmap.distance.dtype)
         out[inside] = costmap.distance[r[inside], c[inside]]
         return out, inside
 

@@ -131,6 +131,29 @@ def test_a_path_the_lane_already_takes_round_the_structure_is_not_planned_again(
     assert Replanner(P.replan, CLEARANCE, 0.05).check(0.0, line, 0, (0.0, 0.7, 0.0), cm, [standing]) is not None
 
 
+def test_a_side_the_lane_found_just_clear_is_clear_to_the_replanner_too():
+    """The lane judges the room to a wall on the costmap's float32 field; a side whose cells lie
+    exactly the clearance from it is clear there, and must be here too (read in float64 it was
+    just too close, and dev ``standing`` 26 got a detour round the other side)."""
+    from dompi.planning import Footprint
+    from services.planner.lane import LaneShift
+
+    cm = costmap_with(box=(2.9, -0.2, 3.2, 0.2))
+    ys = cm.origin[1] + (np.arange(cm.n) + 0.5) * cm.res
+    col = int((3.0 - cm.origin[0]) / cm.res)
+    exact = ys[(cm.distance[:, col] == np.float32(CLEARANCE)) & (ys > 0)]
+    assert len(exact), "the field has cells exactly the clearance above the box"
+    side = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    side[:, 1] = exact[0]
+    lane = LaneShift(P.lane, Footprint().half_width)
+    assert lane._static_room(side[None], cm.distance, cm.origin, cm.res).min() >= 0.0   # lane: clear
+    standing = Track(id=1, x=3.15, y=0.0, radius=0.25, covariance=np.eye(4) * 0.01,
+                     confirmed=True, structure=True)
+    line = straight_line((0.0, 0.0), (10.0, 0.0), 0.05)
+    rp = Replanner(P.replan, CLEARANCE, 0.05)
+    assert rp.check(0.0, line, 0, (0.0, exact[0], 0.0), cm, [standing], followed=side) is None
+
+
 def test_a_box_face_the_costmap_cleared_is_remembered_and_gone_round():
     """Beams grazing a face the robot drives along clear it from the costmap; the replanner
     remembers it (marked for memory_min_marked_s on end) for memory_s, so its detour does not
