@@ -296,7 +296,11 @@ class Tracker:
         self.tracks = self._without_duplicates(alive)
         if self.memory is not None:
             self.memory.add(scan, pose)
-        return [self._message(t, stamp) for t in self.tracks]
+        messages = [self._message(t, stamp) for t in self.tracks]
+        for t, m in zip(self.tracks, messages):
+            if t.last_hit == stamp:       # reported walking when measured: may coast hidden
+                t.walking = m.vx != 0.0 or m.vy != 0.0
+        return messages
 
     def _hidden(self, t: _Track, scan: Scan, pose) -> bool:
         """Most of the beams across where the track's body should be returned from nearer than
@@ -380,8 +384,6 @@ class Tracker:
         if (math.hypot(vx, vy) < self.p.lifecycle.moving_speed_mps or t.static_run
                 or structure or not self._shows_motion(t, vx, vy, t.last_hit)):
             vx = vy = 0.0  # standing, on structure, or not shown to move: not reported moving
-        if t.last_hit == stamp:
-            t.walking = vx != 0.0 or vy != 0.0
         return Track(id=t.id, x=float(x), y=float(y), vx=float(vx), vy=float(vy),
                      radius=float(t.radius), radius_var=float(t.radius_var),
                      covariance=t.kf.P[_ORDER], age=float(stamp - t.born),
