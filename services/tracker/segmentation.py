@@ -10,6 +10,7 @@ Segments reaching past ``max_range_m`` are left out whole rather than cut at it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,23 @@ def scan_points(scan: Scan, pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     valid = np.isfinite(r)
     rr = np.where(valid, r, 0.0)
     return np.column_stack([x + rr * np.cos(ang), y + rr * np.sin(ang)]), r, valid
+
+
+def beams_within(scan: Scan, bearing: float, half: float) -> np.ndarray:
+    """Indices of the beams within ``half`` rad of ``bearing`` (rad, in the scan's frame), the
+    inverse of :func:`scan_points`' angle grid: the nearest beam where none falls inside, round
+    the seam of a whole revolution, none outside a partial scan's field of view."""
+    n, inc = len(scan.ranges), scan.angle_increment
+    if n == 0 or inc == 0.0:
+        return np.zeros(0, np.int64)
+    mid = ((bearing - scan.angle_min) / inc) % (2 * math.pi / abs(inc))
+    w = half / abs(inc)
+    beams = np.arange(math.ceil(mid - w), math.floor(mid + w) + 1)
+    if len(beams) == 0:
+        beams = np.array([round(mid)])
+    if n * abs(inc) >= 2 * math.pi - 1e-9:
+        beams %= n                          # a whole revolution: round past its seam
+    return beams[(beams >= 0) & (beams < n)]
 
 
 def segment(scan: Scan, pose, p: SegmentationParams) -> list[Segment]:

@@ -30,7 +30,7 @@ from dompi.msgs import Scan, Track
 
 from .circle_fit import Circle, fit_circle
 from .params import TrackerParams
-from .segmentation import segment
+from .segmentation import beams_within, segment
 from .free_space import FreeSpaceMemory
 from .static_rejection import MapFilter, reject_static
 
@@ -308,17 +308,9 @@ class Tracker:
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         dx, dy = t.kf.x[0] - x, t.kf.x[2] - y
         rho, r = math.hypot(dx, dy), max(t.radius, 0.05)
-        n, inc = len(scan.ranges), scan.angle_increment
-        if rho <= r or n == 0 or inc == 0.0:
+        if rho <= r:
             return False
-        half = math.asin(r / rho) / abs(inc)
-        mid = ((math.atan2(dy, dx) - th - scan.angle_min) / inc) % (2 * math.pi / abs(inc))
-        beams = np.arange(math.ceil(mid - half), math.floor(mid + half) + 1)
-        if len(beams) == 0:
-            beams = np.array([round(mid)])
-        if n * abs(inc) >= 2 * math.pi - 1e-9:
-            beams %= n                      # a whole revolution: round past its seam
-        beams = beams[(beams >= 0) & (beams < n)]
+        beams = beams_within(scan, math.atan2(dy, dx) - th, math.asin(r / rho))
         if len(beams) == 0:
             return False                    # outside the scan's field of view: unknown
         ranges = scan.ranges[beams]

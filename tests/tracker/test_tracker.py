@@ -13,7 +13,7 @@ from dompi.deskew import beam_times
 from dompi.msgs import Scan
 from services.tracker.circle_fit import fit_circle
 from services.tracker.params import CircleParams, SegmentationParams, StaticRejectionParams
-from services.tracker.segmentation import segment
+from services.tracker.segmentation import beams_within, scan_points, segment
 from services.tracker.static_rejection import MapFilter, is_wall, reject_static
 from services.tracker.tracker import Tracker
 
@@ -338,3 +338,22 @@ def test_a_person_walking_through_where_the_scans_saw_free_space_is_tracked_movi
     # and it is said to be structure (a planner may go round it), the walker is not
     assert len(pillar) == 1 and pillar[0].structure
     assert not any(t.structure for frame in history[20:] for t in frame if t.vy > 0.7)
+
+
+def test_the_beams_within_a_bearing_are_those_scan_points_puts_there():
+    """beams_within inverts scan_points' angle grid: round a whole revolution's seam, and none
+    outside a partial scan's field of view."""
+    whole = Scan(stamp=0.0, angle_min=-math.pi, angle_increment=2 * math.pi / 720,
+                 ranges=np.full(720, 5.0, np.float32))
+    pts, _, _ = scan_points(whole, (0.0, 0.0, 0.0))
+    bearings = np.arctan2(pts[:, 1], pts[:, 0])
+    for b in (0.3, math.pi - 0.004, -math.pi + 0.001):
+        beams = beams_within(whole, b, 0.05)
+        off = np.abs((bearings[beams] - b + math.pi) % (2 * math.pi) - math.pi)
+        assert len(beams) >= 11 and off.max() <= 0.05 + 1e-9
+        rest = np.setdiff1d(np.arange(720), beams)
+        assert (np.abs((bearings[rest] - b + math.pi) % (2 * math.pi) - math.pi) > 0.05 - 1e-9).all()
+    assert set(beams_within(whole, math.pi, 0.01)) >= {0, 719}      # across the seam
+    front = Scan(stamp=0.0, angle_min=-1.0, angle_increment=0.01, ranges=np.full(201, 5.0, np.float32))
+    assert len(beams_within(front, math.pi, 0.1)) == 0             # behind a 2 rad field of view
+    assert list(beams_within(front, 0.0, 0.001)) == [100]          # the nearest beam, at least
