@@ -268,6 +268,8 @@ tracker:
                                   # one this near (someone stopped or turned sharply), its velocity
     manoeuvre_velocity_std_mps: 0.7  # variance raised by this squared first: the new course in a scan
     manoeuvre_back_m: 0.15        # but none farther back than this behind its last measured centre
+    max_speed_mps: 2.5            # nobody walks faster: a detection farther from a track's last
+    jump_slack_m: 0.35            # measured centre than this speed allows, and this slack, is not it
   lifecycle:
     confirm_hits: 3               # M of
     confirm_window: 5             # N scans

@@ -51,6 +51,11 @@ class FilterParams:
     manoeuvre_gate_m: float = param(0.5, ge=0.0)      # a confirmed track its gate missed takes
     manoeuvre_velocity_std_mps: float = param(0.7, ge=0.0)  # one this near, its velocity freed
     manoeuvre_back_m: float = param(0.15, ge=0.0)     # but none this far back along its course
+    # nobody walks faster: a detection farther from a track's last measured centre than this
+    # speed over the time between, and the slack a body's centre jumps as more of it comes into
+    # view, is someone else (two people seen as one track jump between them)
+    max_speed_mps: float = param(2.5, gt=0.0)
+    jump_slack_m: float = param(0.35, ge=0.0)
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,8 @@ Each track is a ``filterpy.kalman.KalmanFilter`` on the constant-velocity state 
 with white-noise-acceleration Q (``Q_discrete_white_noise``, block size 2) and a measurement
 noise R from the circle fit's quality. Association is the Hungarian method
 (``scipy.optimize.linear_sum_assignment``) on the Mahalanobis distance of each detection to each
-track's position when the detection was measured, gated by χ² and a hard distance; impossible
+track's position when the detection was measured, gated by χ², a hard distance and the fastest
+anyone walks from where the track was last measured; impossible
 pairs get a large finite cost (all-inf rows make the solver raise) and are dropped after. A
 confirmed track left without a detection takes an unclaimed one just outside its gate in a second
 pass (someone who stopped or turned sharply), its velocity's variance raised first. Lifecycle:
@@ -202,6 +203,11 @@ class Tracker:
         c = P[:, None, 2] + r[None, :]
         m2 = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / (a * c - b * b)
         dist = np.hypot(dx, dy)
+        # and no faster than anyone walks from where each track was last measured
+        last = np.array([t.seen[-1] for t in self.tracks])
+        since = np.maximum(np.array([d.time for d in detections])[None, :] - last[:, None, 0], 0.0)
+        jump = np.hypot(z[None, :, 0] - last[:, None, 1], z[None, :, 1] - last[:, None, 2])
+        dist = np.where(jump <= f.max_speed_mps * since + f.jump_slack_m, dist, np.inf)
         feasible = (m2 <= f.gate_chi2) & (dist <= f.max_gate_m)
         cost = np.where(feasible, m2, _FAR)
         rows, cols = linear_sum_assignment(cost)

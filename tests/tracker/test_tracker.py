@@ -281,6 +281,23 @@ def test_someone_just_behind_a_walker_who_vanishes_is_not_taken_for_them():
     assert all(t.id != walker for t in history[-1] if abs(t.y - (y_last - 0.35)) < 0.2)
 
 
+def test_a_track_never_jumps_to_someone_farther_than_anyone_walks_in_a_scan():
+    # someone standing goes out of sight as someone else, 0.9 m to the side, comes into view
+    # half hidden behind something nearer: a half-hidden body's centre is so uncertain that
+    # the χ² gate reaches a metre, but 0.9 m in 0.1 s is 9 m/s. Taken, the standing track slid
+    # over to them, published walking at up to 0.9 m/s, and took their id
+    first = [[(6.0, 0.0, 0.25)] for _ in range(6)]
+    second = [[(3.0, 0.38, 0.12), (6.0, 0.9, 0.25)] for _ in range(12)]
+    history = run_tracker(first + second)
+    standing = [t.id for t in history[5] if t.confirmed]
+    assert len(standing) == 1
+    near_b = [t for t in history[-1] if t.confirmed and abs(t.x - 6.0) < 0.4 and abs(t.y - 0.9) < 0.4]
+    assert near_b and near_b[0].id != standing[0]
+    for frame in history:
+        assert all(math.hypot(t.vx, t.vy) < 0.5 for t in frame if t.confirmed and t.x > 5.0), \
+            [(t.id, t.vx, t.vy) for t in frame]
+
+
 def test_a_track_coasts_then_dies():
     frames = [[(4.0, -1.0 + 0.1 * k, 0.3)] for k in range(10)] + [[] for _ in range(15)]
     history = run_tracker(frames, noise=0.0)
